@@ -292,3 +292,34 @@ def test_braked_ground_roll_stops_without_tipping():
         assert fdm["gear/unit[0]/WOW"] > 0
     assert t < 20.0
     assert 10.0 < dist < 50.0
+
+
+def test_airbrakes_are_sized_for_an_updraft_on_the_glide_path():
+    """The airbrakes' design case (derive.py): at 24 m/s with idle thrust the UAV must hold a
+    3 deg path in a steady 4 m/s updraft, i.e. glide at -12.7 deg through the air. With the
+    plates open the trim at -12.7 deg needs some (small) thrust, so the idle glide is steeper;
+    closed, it cannot even trim at -9 deg (it would need negative thrust)."""
+    def trimmed_throttle(speedbrake: float, gamma_deg: float) -> float | None:
+        fdm = load_uav()
+        fdm["fcs/speedbrake-cmd-norm"] = speedbrake
+        fdm["fcs/speedbrake-pos-norm"] = speedbrake
+        try:
+            trim_uav(fdm, 24.0, gamma_deg, 1.0)
+        except Exception:  # JSBSim's trim raises when no thrust in 0..1 trims it
+            return None
+        assert fdm["fcs/speedbrake-pos-norm"] == pytest.approx(speedbrake)
+        return fdm["fcs/throttle-cmd-norm"]
+
+    open_throttle = trimmed_throttle(1.0, -12.7)
+    assert open_throttle is not None and 0.0 <= open_throttle < 0.2
+    assert trimmed_throttle(0.0, -9.0) is None
+    # the drag increment is the one the model file states, q S dCD at full travel
+    fdm = load_uav()
+    trim_uav(fdm, 24.0, -6.0, 1.0)
+    closed = fdm["aero/coefficient/CDsb"]
+    fdm["fcs/speedbrake-cmd-norm"] = 1.0
+    run(fdm, 1.0)
+    qbar_area = fdm["aero/qbar-area"]
+    assert closed == 0.0
+    expected = qbar_area * xml_value("aero/coefficient/CDsb")
+    assert fdm["aero/coefficient/CDsb"] == pytest.approx(expected, rel=1e-9)

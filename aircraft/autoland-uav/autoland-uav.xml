@@ -476,6 +476,17 @@
       </fcs_function>
     </channel>
 
+    <channel name="Airbrakes">
+      <!-- upper and lower plates, 0..1 in 0.5 s; JSBSim's standard speedbrake
+           properties carry them -->
+      <actuator name="fcs/speedbrake-actuator">
+        <input> fcs/speedbrake-cmd-norm </input>
+        <rate_limit> 2.0 </rate_limit>
+        <clipto> <min> 0 </min> <max> 1 </max> </clipto>
+        <output> fcs/speedbrake-pos-norm </output>
+      </actuator>
+    </channel>
+
     <channel name="Flaps">
       <!-- plain flaps 0..30 deg, 10 deg/s (full travel in 3 s) -->
       <kinematic name="fcs/flaps-control">
@@ -678,6 +689,15 @@
           <property> aero/function/ground-effect-factor-lift </property>
         </product>
       </function>
+      <function name="aero/coefficient/CLsb">
+        <description>Airbrake lift loss -0.119 at full travel: section decrement
+          -0.40 over y = 0.25..0.80 m through the lifting line.</description>
+        <product>
+          <property> aero/qbar-area </property>
+          <property> fcs/speedbrake-pos-norm </property>
+          <value> -0.1186 </value>
+        </product>
+      </function>
       <function name="aero/coefficient/CLde">
         <description>CL_de = eta_t (St/S) a_t tau_e = 0.273/rad (DATCOM; eta_t 0.9, tau_e
           0.64 for a 40 % chord elevator; c172x 0.347, B+M 0.36).</description>
@@ -780,6 +800,15 @@
           <property> aero/beta-rad </property>
           <property> aero/beta-rad </property>
           <value> 0.25 </value>
+        </product>
+      </function>
+      <function name="aero/coefficient/CDsb">
+        <description>Airbrake drag 0.0825 at full travel: four plates of
+          0.0990 m^2 in all, plate CD 1.0, on the wing area.</description>
+        <product>
+          <property> aero/qbar-area </property>
+          <property> fcs/speedbrake-pos-norm </property>
+          <value> 0.0825 </value>
         </product>
       </function>
       <function name="aero/coefficient/CDde">

@@ -70,6 +70,18 @@ FLAP_Y = (0.12, 0.85)  # plain flap, cf/c = 0.25
 AIL_IN_Y = (0.85, 1.20)  # inner aileron section, cf/c = 0.20
 AIL_OUT_Y = (1.20, 1.55)  # outer aileron section, cf/c = 0.20
 FLAP_MAX_DEG = 30.0
+# Airbrakes (glider style: plates rising from the upper and lower surfaces at 45 % chord, ahead
+# of the flaps). Sized for the design turbulence (sigma_w = 2 m/s, L = 300 m down to the
+# ground): with idle thrust at 24 m/s the aircraft must hold a 3 deg glide path in a steady
+# 4 m/s updraft (2 sigma), i.e. sink 5.3 m/s through the air, L/D 4.5, which needs
+# dCD ~ 0.07 over the flapped approach polar. Plate height 12 % chord, as on sailplanes.
+BRAKE_Y = (0.25, 0.80)
+BRAKE_HEIGHT = 0.045  # each plate, above and below the wing
+BRAKE_PLATE_CD = 1.0  # drag of a plate normal to the flow in the wing's boundary layer
+# Section lift lost behind fully open plates: the separated wake decambers the section;
+# sailplane airbrake data put it at a third of the approach section lift (cl ~ 1.2 with flap).
+BRAKE_DCL_SECTION = -0.40
+BRAKE_TIME_S = 0.5  # servo travel closed -> open
 AIL_MAX_DEG = 15.0
 ELEV_MAX_DEG = 25.0
 RUD_MAX_DEG = 25.0
@@ -307,6 +319,15 @@ def derive():
     d.update(flap_deg=flap_deg, dCL0=dCL0, dCLmax=dCLmax, dCD0=dCD0, dCm_flap=dCm,
              s_flapped=s_flapped)
 
+    # airbrakes: four plates (upper and lower, both wings) of frontal area span x height; the
+    # lift loss is the section decrement carried through the lifting line (the rest of the
+    # span loses a little too, through the changed downwash)
+    brake_area = 4 * (BRAKE_Y[1] - BRAKE_Y[0]) * BRAKE_HEIGHT
+    dCD_brake = BRAKE_PLATE_CD * brake_area / S
+    ll = LiftingLine()
+    _, _, dCL_brake, _ = ll.solve((BRAKE_DCL_SECTION / A0_2D) * ll.mask(BRAKE_Y))
+    d.update(brake_area=brake_area, dCD_brake=dCD_brake, dCL_brake=dCL_brake)
+
     # parasite drag build-up (Raymer 12.5, component method, V = 28 m/s, sea level)
     nu = 1.46e-5
     V = 28.0
@@ -468,6 +489,8 @@ def main() -> None:  # noqa: C901 - one long, linear writer
     print("  flap", d["flap_deg"], "dCL0", [round(x, 3) for x in d["dCL0"]], "dCLmax",
           [round(x, 3) for x in d["dCLmax"]], "dCD0", [round(x, 4) for x in d["dCD0"]],
           "dCm", [round(x, 4) for x in d["dCm_flap"]])
+    print(f"  airbrakes: plates {d['brake_area']:.4f} m2, dCD {d['dCD_brake']:.4f},"
+          f" dCL {d['dCL_brake']:.4f} at full travel")
     W = m["m"] * G0
     for i, f in enumerate(d["flap_deg"]):
         clmax = CLMAX_CLEAN + d["dCLmax"][i]
@@ -959,6 +982,17 @@ def write_xml(d) -> None:
       </fcs_function>
     </channel>
 
+    <channel name="Airbrakes">
+      <!-- upper and lower plates, 0..1 in {BRAKE_TIME_S:.1f} s; JSBSim's standard speedbrake
+           properties carry them -->
+      <actuator name="fcs/speedbrake-actuator">
+        <input> fcs/speedbrake-cmd-norm </input>
+        <rate_limit> {1.0 / BRAKE_TIME_S:.1f} </rate_limit>
+        <clipto> <min> 0 </min> <max> 1 </max> </clipto>
+        <output> fcs/speedbrake-pos-norm </output>
+      </actuator>
+    </channel>
+
     <channel name="Flaps">
       <!-- plain flaps 0..{FLAP_MAX_DEG:.0f} deg, 10 deg/s (full travel in 3 s) -->
       <kinematic name="fcs/flaps-control">
@@ -1062,6 +1096,15 @@ def write_xml(d) -> None:
           <property> aero/function/ground-effect-factor-lift </property>
         </product>
       </function>
+      <function name="aero/coefficient/CLsb">
+        <description>Airbrake lift loss {d['dCL_brake']:.3f} at full travel: section decrement
+          {BRAKE_DCL_SECTION:.2f} over y = {BRAKE_Y[0]:.2f}..{BRAKE_Y[1]:.2f} m through the lifting line.</description>
+        <product>
+          <property> aero/qbar-area </property>
+          <property> fcs/speedbrake-pos-norm </property>
+          <value> {d['dCL_brake']:.4f} </value>
+        </product>
+      </function>
       <function name="aero/coefficient/CLde">
         <description>CL_de = eta_t (St/S) a_t tau_e = {d['CLde']:.3f}/rad (DATCOM; eta_t 0.9, tau_e
           {d['tau_e']:.2f} for a 40 % chord elevator; c172x 0.347, B+M 0.36).</description>
@@ -1123,6 +1166,15 @@ def write_xml(d) -> None:
           <property> aero/beta-rad </property>
           <property> aero/beta-rad </property>
           <value> 0.25 </value>
+        </product>
+      </function>
+      <function name="aero/coefficient/CDsb">
+        <description>Airbrake drag {d['dCD_brake']:.4f} at full travel: four plates of
+          {d['brake_area']:.4f} m^2 in all, plate CD {BRAKE_PLATE_CD:.1f}, on the wing area.</description>
+        <product>
+          <property> aero/qbar-area </property>
+          <property> fcs/speedbrake-pos-norm </property>
+          <value> {d['dCD_brake']:.4f} </value>
         </product>
       </function>
       <function name="aero/coefficient/CDde">

@@ -96,7 +96,6 @@ class LandingController:
         self.gate: dict[str, float] = {}
         self.go_around_reason = ""
         self.touchdown_t_s: float | None = None
-        self._airborne_since_touchdown = False
 
     # -- geometry ---------------------------------------------------------------------------
     def _deviations(self, nav: NavEstimate) -> None:
@@ -186,6 +185,10 @@ class LandingController:
                     m.transition(t, "landing", "touchdown", "derotate", "main-gear-contact")
             elif wow[0]:
                 m.transition(t, "rollout", "centreline", "brake", "nose-gear-contact")
+            elif not main and h > g["bounce_height_m"]:
+                # A bounce (or a gust that lifts the aircraft off again): fly the flare again
+                # rather than derotate in the air; the balloon guard still applies.
+                m.transition(t, "landing", "flare", "flare", "bounce")
             return
         if stage == "rollout" and nav.ground_speed_m_s < g["stop_speed_m_s"]:
             m.transition(t, "rollout", "centreline", "stopped", "stopped")
@@ -303,9 +306,11 @@ class LandingController:
             # Nose-high touchdown: in the flare the attitude may not fall below the flare
             # attitude, reached progressively as the wheels come down (mains first, and the
             # idle-thrust flare sheds speed instead of diving for the runway).
+            # The floor starts from the attitude at flare entry, never from the (steeper)
+            # approach limit, so that an updraft at the flare cannot push the nose down.
             progress = clamp(1.0 - h / (g["flare_floor_fraction"] * ap.flare_height_m), 0.0, 1.0)
-            pitch_floor = g["pitch_min_rad"] + progress * (
-                g["flare_pitch_min_rad"] - g["pitch_min_rad"]
+            pitch_floor = self.flare_entry_pitch_rad + progress * (
+                g["flare_pitch_min_rad"] - self.flare_entry_pitch_rad
             )
         limited = clamp(pitch_cmd, pitch_floor, g["pitch_max_rad"])
         self._pitch_saturated = limited != pitch_cmd
@@ -319,16 +324,27 @@ class LandingController:
             + g["k_nz"] * (cmd.load_factor - nav.normal_load_factor)
         )
 
-        # Speed with thrust; idle through the flare; full power to go around.
+        # Speed with thrust; idle through the flare; full power to go around. With airbrakes
+        # the energy command continues below idle into drag (split range): a sustained updraft
+        # needs more drag than a windmilling propeller gives to hold the path.
+        speedbrake = 0.0
         if mode.stage == "landing":
             throttle = self.throttle_limiter.update(0.0, dt)
             self.speed_pi.integral = throttle
+            if self._airbrakes_usable(v):
+                # Float: the path is shallower than the flare law asks (an updraft, or speed
+                # left over from the approach); the plates shed lift and speed together.
+                speedbrake = clamp(
+                    g["k_flare_airbrake_per_rad"] * (gamma - cmd.flight_path_rad), 0.0, 1.0
+                )
         elif mode.stage == "go-around":
             throttle = self.throttle_limiter.update(1.0, dt * 3.0)
         else:
             raw = self.speed_pi.update(cmd.speed_m_s - v, dt)
             raw += g["k_throttle_gamma"] * (cmd.flight_path_rad + ap.glide_path_rad)
             throttle = self.throttle_limiter.update(clamp(raw, 0.0, 1.0), dt)
+            if self._airbrakes_usable(v):
+                speedbrake = clamp(-g["k_airbrake"] * raw, 0.0, 1.0)
 
         # Roll with the aileron sections.
         aileron = self.roll_pi.update(cmd.roll_rad - roll, dt) - g["k_p"] * p
@@ -343,7 +359,15 @@ class LandingController:
             cmd.heading_rad = yaw
             rudder = g["k_r"] * (r_coord - r)
         flaps = ap.flap_setting if mode.stage != "go-around" else ap.flap_setting * 0.5
-        return self._out(aileron, elevator, rudder, throttle, flaps, 0.0, 0.0)
+        return self._out(
+            aileron, elevator, rudder, throttle, flaps, 0.0, 0.0, speedbrake=speedbrake
+        )
+
+    def _airbrakes_usable(self, airspeed_m_s: float) -> bool:
+        """Airbrakes fitted, and fast enough that the lift they shed leaves a stall margin."""
+        return self.profile.signs.airbrakes and airspeed_m_s > (
+            self.g["airbrake_min_speed_ratio"] * self.profile.approach.stall_speed_m_s
+        )
 
     def _gust_margin(self, airspeed_m_s: float, dt: float) -> float:
         """Speed added to the approach speed in gusty air: a multiple of the measured airspeed
@@ -375,15 +399,29 @@ class LandingController:
             elevator = min(elevator, 0.0)
         aileron = self.roll_pi.update(0.0 - roll, dt, freeze=True) - g["k_p"] * p
         brake = g["brake"] if mode.stage == "rollout" and wow[0] else 0.0
+        # Lift dump: the airbrakes open at main-gear contact and keep the aircraft down.
+        speedbrake = 1.0 if self.profile.signs.airbrakes else 0.0
         # Differential braking helps the rudder hold the centreline once it loses authority.
         diff = clamp(g["k_diff_brake_psi"] * yaw_err, -0.5, 0.5) if brake > 0 else 0.0
         self.cmd.roll_rad = 0.0
         throttle = self.throttle_limiter.update(0.0, dt)
         flaps = self.profile.approach.flap_setting
-        return self._out(aileron, elevator, rudder, throttle, flaps, brake, steer, brake_diff=diff)
+        return self._out(
+            aileron, elevator, rudder, throttle, flaps, brake, steer, brake_diff=diff,
+            speedbrake=speedbrake,
+        )
 
     def _out(
-        self, aileron, elevator, rudder, throttle, flaps, brake, steer, brake_diff: float = 0.0
+        self,
+        aileron,
+        elevator,
+        rudder,
+        throttle,
+        flaps,
+        brake,
+        steer,
+        brake_diff: float = 0.0,
+        speedbrake: float = 0.0,
     ) -> Controls:
         # Section allocation: both sections move together in flight; the outer sections fade
         # out near the ground (less wing bending and tip-strike margin for the same roll).
@@ -402,4 +440,5 @@ class LandingController:
             brake_left=clamp(brake - brake_diff, 0.0, 1.0),
             brake_right=clamp(brake + brake_diff, 0.0, 1.0),
             steer=clamp(steer, -1.0, 1.0),
+            speedbrake=speedbrake,
         )

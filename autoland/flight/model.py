@@ -285,6 +285,8 @@ class FlightModel:
         f["fcs/left-brake-cmd-norm"] = min(max(u.brake_left, 0.0), 1.0)
         f["fcs/right-brake-cmd-norm"] = min(max(u.brake_right, 0.0), 1.0)
         f["fcs/steer-cmd-norm"] = _clip(u.steer * s.steer)
+        if s.airbrakes:
+            f["fcs/speedbrake-cmd-norm"] = min(max(u.speedbrake, 0.0), 1.0)
 
     def step(self, n: int = 1) -> None:
         """Advance the FDM by ``n`` steps of ``dt_s``."""

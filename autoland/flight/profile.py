@@ -25,7 +25,11 @@ class ProfileError(ValueError):
 
 # Gains the landing controller needs from every profile (names after the degree-to-radian
 # conversion of the file's ``_deg`` keys); a profile missing one is refused on load.
+# Needed only by airframes whose [controls] say airbrakes = true.
+AIRBRAKE_GAINS = ("k_airbrake", "airbrake_min_speed_ratio", "k_flare_airbrake_per_rad")
+
 REQUIRED_GAINS = (
+    "bounce_height_m",
     "brake",
     "decrab_max_sideslip_rad",
     "derotate_rate_rad_s",
@@ -109,6 +113,7 @@ class ControlSigns:
     rudder: float = -1.0
     steer: float = 1.0
     aileron_sections: bool = False
+    airbrakes: bool = False
 
 
 @dataclass(frozen=True)
@@ -260,7 +265,8 @@ def load_profile(name_or_path: str | Path) -> AirframeProfile:
     ct = raw.get("controls", {})
     _check_keys(
         ct,
-        {"aileron_sign", "elevator_sign", "rudder_sign", "steer_sign", "aileron_sections"},
+        {"aileron_sign", "elevator_sign", "rudder_sign", "steer_sign", "aileron_sections",
+         "airbrakes"},
         path,
         "controls",
     )
@@ -270,6 +276,7 @@ def load_profile(name_or_path: str | Path) -> AirframeProfile:
         rudder=float(ct.get("rudder_sign", -1.0)),
         steer=float(ct.get("steer_sign", 1.0)),
         aileron_sections=bool(ct.get("aileron_sections", False)),
+        airbrakes=bool(ct.get("airbrakes", False)),
     )
     lt = raw.get("limits", {})
     _check_keys(lt, _LIMIT_KEYS, path, "limits")
@@ -311,6 +318,8 @@ def load_profile(name_or_path: str | Path) -> AirframeProfile:
                 break
         gains[key] = value
     missing = [k for k in REQUIRED_GAINS if k not in gains]
+    if signs.airbrakes:
+        missing += [k for k in AIRBRAKE_GAINS if k not in gains]
     if missing:
         raise ProfileError(
             f"{path}: [gains] lacks {', '.join(missing)} (angles are written with _deg)"

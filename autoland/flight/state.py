@@ -101,6 +101,8 @@ class Controls:
         0..1.
     steer : float
         Nose-wheel steering −1..1, positive turns right.
+    speedbrake : float
+        Airbrakes 0..1 of full travel (ignored by airframes without them).
     """
 
     aileron_inner: float = 0.0
@@ -112,3 +114,4 @@ class Controls:
     brake_left: float = 0.0
     brake_right: float = 0.0
     steer: float = 0.0
+    speedbrake: float = 0.0
