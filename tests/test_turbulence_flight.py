@@ -30,6 +30,27 @@ def test_recorded_gusts_are_the_wind_jsbsim_flies_in():
     assert np.all(rates[10:].std(axis=0) > 0)
 
 
+def test_turbulence_fades_in_from_the_still_air_trim():
+    """The start is trimmed in still air: the gust field fades in over TURBULENCE_ONSET_S
+    (smoothstep), so the first recorded gust is zero and it grows as the ramp allows; after
+    the onset the field is the generator's own (same seed, same stream)."""
+    from autoland.sim.loop import TURBULENCE_ONSET_S, _onset
+
+    sc = Scenario(start=ApproachStart(distance_m=800.0), turbulence=TurbulenceSpec("paper"),
+                  seed=4, max_time_s=8.0)
+    s = run(sc).series
+    t = np.asarray(s["t_s"])
+    gust = np.column_stack([s["gust_x_m_s"], s["gust_y_m_s"], s["gust_z_m_s"]])
+    assert np.all(gust[0] == 0.0)
+    # before the onset ends the gust is the ramp times a field whose 3-sigma is 6 m/s; a
+    # 4.5-sigma bound (9 m/s) cannot be crossed by chance in a few hundred samples
+    early = t < TURBULENCE_ONSET_S
+    ramp = np.array([_onset(min(x / TURBULENCE_ONSET_S, 1.0)) for x in t[early]])
+    assert np.all(np.linalg.norm(gust[early], axis=1) <= 9.0 * ramp + 1e-9)
+    assert _onset(0.0) == 0.0 and _onset(1.0) == 1.0 and _onset(0.5) == 0.5
+    assert np.linalg.norm(gust[t > TURBULENCE_ONSET_S], axis=1).max() > 0.1
+
+
 def test_rotational_gust_acts_on_the_uav():
     profile = load_profile("autoland-uav")
 
@@ -57,9 +78,10 @@ def test_default_uav_lands_under_the_paper_preset():
         outcomes.append((s["success"], s["reason"]))
     landed = sum(ok for ok, _ in outcomes)
     # σ = 2 m/s with L = 300 m on all axes down to the ground is rough air for a 21 m/s UAV;
-    # the 16-run figure-4 campaign lands 75–90 %. Every other run must end in a go-around
-    # (the safe outcome), never an undershoot, stall or strike.
-    assert landed >= 6, outcomes
+    # the 200-run figure-4 campaign lands 96 % (its failures are go-arounds from updrafts in
+    # the flare). Every other run must end in a go-around (the safe outcome), never an
+    # undershoot, stall or strike.
+    assert landed >= 7, outcomes
     assert all(ok or reason.startswith("go-around") for ok, reason in outcomes), outcomes
 
 

@@ -284,3 +284,31 @@ def test_every_public_callable_documents_every_argument():
             "TurbulencePreset.build", "mil_low_altitude", "SteadyWind.ned_m_s"} <= checked
     # And the units convention: every documented float argument states its unit in brackets.
     assert "[m/s]" in inspect.getdoc(DrydenTurbulence)
+
+
+def test_surface_layer_w_follows_mil_low_altitude_structure():
+    """`paper-surface`: the vertical component takes MIL-F-8785C's low-altitude structure.
+
+    Checked against the MIL rules themselves (mil_low_altitude): σ_w/σ_given must equal MIL's
+    σ_w/σ_u at every height and L_w must equal MIL's L_w = h (to round-off), while u and v
+    keep the paper's σ = 2 m/s, L = 300 m; at and above 1000 ft the preset's own figures return.
+    """
+    from autoland.turbulence.mil import mil_low_altitude
+    from autoland.turbulence.presets import load_turbulence_preset
+
+    preset = load_turbulence_preset("paper-surface")
+    assert preset.needs_height
+    for height_m in (5.0, 15.0, 30.0, 100.0, 250.0):
+        sigma, length = preset.parameters(height_m)
+        mil_sigma, mil_length = mil_low_altitude(height_m, 7.7)
+        assert sigma[2] / 2.0 == pytest.approx(mil_sigma[2] / mil_sigma[0], rel=1e-12)
+        assert length[2] == pytest.approx(mil_length[2], rel=1e-12)
+        assert tuple(sigma[:2]) == (2.0, 2.0) and tuple(length[:2]) == (300.0, 300.0)
+    sigma, length = preset.parameters(400.0)
+    assert sigma[2] == pytest.approx(2.0) and length[2] == pytest.approx(300.0)
+    with pytest.raises(ValueError, match="needs height_m"):
+        preset.parameters(None)
+    # the generator built from it follows the height
+    turbulence = preset.build(height_m=50.0, seed=1)
+    turbulence.set_height(10.0)
+    assert turbulence.sigma_m_s[2] == pytest.approx(preset.parameters(10.0)[0][2])

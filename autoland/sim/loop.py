@@ -74,7 +74,7 @@ def build_turbulence(
     if spec.preset is not None:
         preset = turb_lib.load_turbulence_preset(spec.preset)
         turb = preset.build(height_m=height_m, span_m=span_m, seed=rng)
-        follows_height = preset.model != "fixed"
+        follows_height = preset.needs_height
     else:
         sigma, length = spec.sigma_m_s, spec.length_m
         turb = turb_lib.DrydenTurbulence(
@@ -91,6 +91,17 @@ def build_turbulence(
     # (a 0.5 % shift of the spectrum in frequency, far inside the ±1 dB the library is held to).
     turb.step_length_rtol = 5e-3
     return turb, follows_height
+
+
+# The start is trimmed in still air, and the gust field is drawn from its stationary law, so
+# at t = 0 the aircraft would meet a step of up to 3 sigma that no real approach sees (a 5 m/s
+# tailwind step stalled the UAV half a second in). The field fades in over this time instead.
+TURBULENCE_ONSET_S = 5.0
+
+
+def _onset(fraction: float) -> float:
+    """Smooth 0 → 1 ramp (smoothstep) over ``fraction`` in [0, 1]."""
+    return fraction * fraction * (3.0 - 2.0 * fraction)
 
 
 def _gust_to_runway(gust: np.ndarray, air_track_rad: float) -> np.ndarray:
@@ -282,6 +293,7 @@ def _run(
         scenario, profile, rngs["turbulence"], state.height_agl_m, profile.gains.get("span_m")
     )
     next_height_update = state.t_s + 1.0
+    t_start_s = state.t_s
     judge = _Judge(profile, scenario)
     recorder = Recorder() if record else None
     dt = model.dt_s
@@ -338,6 +350,9 @@ def _run(
         for _ in range(divisor):
             if turb is not None:
                 g = turb.step(max(airspeed, 1.0), dt)
+                t_since_start = model.time_s - t_start_s
+                if t_since_start < TURBULENCE_ONSET_S:
+                    g = g * _onset(t_since_start / TURBULENCE_ONSET_S)
                 gust = _gust_to_runway(g, air_track)
                 gust_rates = g[3:6] if g.shape[0] >= 6 else None
                 model.set_gust(gust, gust_rates)

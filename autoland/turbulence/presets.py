@@ -4,7 +4,10 @@ A preset file has a ``model`` key and the keys that model needs:
 
 ``model = "fixed"``
     ``sigma_m_s`` and ``length_m`` (a number or three numbers for u, v, w) — e.g. the paper's
-    σ = 2 m/s, L = 300 m.
+    σ = 2 m/s, L = 300 m. Optional ``surface_layer = true``: below 1000 ft the vertical
+    component takes the MIL-F-8785C low-altitude structure, L_w = min(L_w, h) and
+    σ_w(h) = σ_w (0.177 + 0.000823 h[ft])^0.4 (equal to the given σ_w at 1000 ft), because the
+    ground allows no sustained vertical gust at the surface; u and v keep their σ and L.
 ``model = "mil-low-altitude"``
     ``wind_speed_20ft_kt`` or ``wind_speed_20ft_m_s`` (W20; exactly one) and optionally
     ``severity`` (needed above 1000 ft, where the MIL blend and medium/high-altitude rules take
@@ -37,6 +40,7 @@ from numpy.typing import NDArray
 from autoland.data import resolve_preset
 from autoland.turbulence.dryden import DrydenTurbulence, SeedLike
 from autoland.turbulence.mil import (
+    FT_M,
     KT_M_S,
     SPECS,
     mil_medium_high_altitude,
@@ -48,7 +52,7 @@ FloatArray = NDArray[np.float64]
 
 MODELS = ("fixed", "mil-low-altitude", "mil-medium-high-altitude", "none")
 _KEYS = {
-    "fixed": {"sigma_m_s", "length_m"},
+    "fixed": {"sigma_m_s", "length_m", "surface_layer"},
     "mil-low-altitude": {"wind_speed_20ft_kt", "wind_speed_20ft_m_s", "severity"},
     "mil-medium-high-altitude": {"severity"},
     "none": set(),
@@ -85,6 +89,9 @@ class TurbulencePreset:
         Severity name or probability of exceedance for the MIL rules.
     description : str
         Free text from the file.
+    surface_layer : bool
+        For ``model = "fixed"``: the vertical component follows the MIL low-altitude
+        structure below 1000 ft (see :func:`surface_layer_w`).
     """
 
     name: str
@@ -96,11 +103,14 @@ class TurbulencePreset:
     wind_speed_20ft_m_s: float | None = None
     severity: str | float | None = None
     description: str = ""
+    surface_layer: bool = False
 
     @property
     def needs_height(self) -> bool:
-        """True when σ and L depend on the height (MIL models)."""
-        return self.model in ("mil-low-altitude", "mil-medium-high-altitude")
+        """True when σ and L depend on the height (MIL models, or a surface layer)."""
+        return self.model in ("mil-low-altitude", "mil-medium-high-altitude") or (
+            self.model == "fixed" and self.surface_layer
+        )
 
     def parameters(self, height_m: float | None = None) -> tuple[FloatArray, FloatArray]:
         """σ and L of this preset at a height.
@@ -120,7 +130,14 @@ class TurbulencePreset:
         if self.model == "none":
             return np.zeros(3), np.full(3, 300.0)
         if self.model == "fixed":
-            return np.array(self.sigma_m_s, dtype=float), np.array(self.length_m, dtype=float)
+            sigma = np.array(self.sigma_m_s, dtype=float)
+            length = np.array(self.length_m, dtype=float)
+            if self.surface_layer:
+                if height_m is None:
+                    raise ValueError(f"turbulence preset {self.name!r} ({self.path}) has a "
+                                     "surface layer: it needs height_m")
+                sigma[2], length[2] = surface_layer_w(sigma[2], length[2], height_m)
+            return sigma, length
         if height_m is None:
             raise ValueError(f"turbulence preset {self.name!r} ({self.path}) is a {self.model} "
                              "model: it needs height_m")
@@ -157,9 +174,33 @@ class TurbulencePreset:
                                              spec=self.spec, span_m=span_m, seed=seed)
         sigma, length = self.parameters(height_m)
         turbulence = DrydenTurbulence(sigma, length, spec=self.spec, span_m=span_m, seed=seed)
-        if self.model == "mil-medium-high-altitude":
+        if self.needs_height:
             turbulence.set_height_rule(self.parameters)
         return turbulence
+
+
+def surface_layer_w(sigma_w_m_s: float, length_w_m: float, height_m: float) -> tuple[float, float]:
+    """σ_w and L_w of the vertical gust at a height under the MIL-F-8785C low-altitude
+    structure, scaled to equal the given figures at 1000 ft: L_w = min(L, h) and
+    σ_w (0.177 + 0.000823 h)^0.4 with h in ft, clamped to 10–1000 ft as the rules are.
+
+    Parameters
+    ----------
+    sigma_w_m_s : float
+        σ_w of the preset (its value at and above 1000 ft) [m/s].
+    length_w_m : float
+        L_w of the preset [m].
+    height_m : float
+        Height above ground [m].
+
+    Returns
+    -------
+    tuple of float
+        σ_w [m/s] and L_w [m] at that height.
+    """
+    h_ft = min(max(height_m / FT_M, 10.0), 1000.0)
+    k = 0.177 + 0.000823 * h_ft
+    return sigma_w_m_s * k**0.4, min(length_w_m, h_ft * FT_M)
 
 
 def _fail(path: Path, key: str, expected: str, got: Any) -> PresetError:
@@ -234,6 +275,10 @@ def load_turbulence_preset(name_or_path: str | Path) -> TurbulencePreset:
             if key not in doc:
                 raise PresetError(f"{path}: model 'fixed' needs key {key!r}")
             fields[key] = _triple(path, key, doc[key], strict)
+        if "surface_layer" in doc:
+            if not isinstance(doc["surface_layer"], bool):
+                raise _fail(path, "surface_layer", "true or false", doc["surface_layer"])
+            fields["surface_layer"] = doc["surface_layer"]
     if "severity" in doc:
         sev = doc["severity"]
         try:
