@@ -4,8 +4,9 @@ The pose solver reports the camera's pose (optical centre, camera-FRD yaw/pitch/
 covariance; with a mount it also gives the body pose, but the covariance stays the camera's.
 :func:`body_fix_from_camera` maps both through the mount -- body position = camera position −
 C_rb · lever arm, body attitude = camera attitude composed with the inverse mount rotation --
-and carries the covariance through the Jacobian of that map (central differences), so that
-``navigator.add_vision_fix(t, *body_fix_from_camera(...))`` gets a consistent covariance.
+and carries the covariance through the Jacobian of that map (central differences in the
+angles), so that ``navigator.add_vision_fix(t, *body_fix_from_camera(...))`` gets a
+consistent covariance.
 """
 
 from __future__ import annotations
@@ -57,9 +58,12 @@ def body_fix_from_camera(
                           np.asarray(camera_ypr_rad, float)])
     cov = np.asarray(covariance, dtype=float)
     body = _body_params(cam, mount)
-    jac = np.empty((6, 6))
-    for k in range(6):
-        h = 1e-3 if k < 3 else _H_ANGLE   # positions enter linearly: any step is exact
+    # The camera position enters linearly and leaves the attitude alone: those columns are
+    # exactly (I; 0); only the three angle columns need differences.
+    jac = np.zeros((6, 6))
+    jac[0, 0] = jac[1, 1] = jac[2, 2] = 1.0
+    for k in range(3, 6):
+        h = _H_ANGLE
         plus, minus = cam.copy(), cam.copy()
         plus[k] += h
         minus[k] -= h
