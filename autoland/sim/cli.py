@@ -169,6 +169,21 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
     help="Output folder.",
 )
 @click.option("--no-plot", is_flag=True, help="Skip approach.png.")
+@click.option(
+    "--video",
+    "video_path",
+    default=None,
+    metavar="FILE",
+    help="After the run, render the approach to FILE (.mp4 or .avi): the camera's visible "
+    "view and the SWIR photomatrix image side by side with stage, ΔY, ΔZ, height and range; "
+    ".png writes one still at the decision gate.",
+)
+@click.option(
+    "--video-fps",
+    type=float,
+    default=None,
+    help="Video frame rate [frames/s] (default 15).",
+)
 @click.option("--quiet", is_flag=True, help="No progress line.")
 def cli(
     aircraft,
@@ -193,6 +208,8 @@ def cli(
     seed,
     out_dir,
     no_plot,
+    video_path,
+    video_fps,
     quiet,
 ):
     """Fly one approach to a full stop (or a go-around) and write summary.json,
@@ -227,6 +244,7 @@ def cli(
     vision = _vision_config(
         visibility_m, illumination, beacon_power, constellation, vision_fidelity
     )
+    video_fps = _check_video(video_path, video_fps, out_dir)
     nav_options = {}
     if gps_fault != "none":
         if navigator not in ("gps-ins", "vision-gps-ins"):
@@ -284,8 +302,30 @@ def cli(
         f"  {s['sim_time_s']:.1f} s simulated in {s['wall_time_s']:.2f} s; "
         f"wrote {', '.join(str(p) for p in paths.values())}"
     )
+    if video_path is not None:
+        from autoland.sim.video import render_video_cli
+
+        render_video_cli(result, scenario, video_path, video_fps, quiet=quiet)
     if not s["success"]:
         sys.exit(1)
+
+
+def _check_video(path, fps, out_dir):
+    """Validate --video/--video-fps before the flight; the frame rate to use."""
+    if path is None:
+        if fps is not None:
+            raise click.UsageError("--video-fps needs --video FILE")
+        return None
+    from autoland.sim.video import DEFAULT_FPS, VideoError, check_fps, check_video_path
+
+    try:
+        check_video_path(path, will_create=(out_dir,))
+    except VideoError as exc:
+        raise click.BadParameter(str(exc), param_hint="--video") from None
+    try:
+        return check_fps(DEFAULT_FPS if fps is None else fps)
+    except VideoError as exc:
+        raise click.BadParameter(str(exc), param_hint="--video-fps") from None
 
 
 def _vision_config(visibility_m, illumination, power, constellation, fidelity):

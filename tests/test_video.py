@@ -1,0 +1,307 @@
+"""`autoland fly --video`: the approach rendered after the run from the recorded truth.
+
+Most tests use a synthetic run (a straight 3° glide path 800 m out, 0.6 s long, with the
+recorder's columns) so that rendering stays at a few frames; one flies a short real approach
+through the CLI. Panels are small (160 px wide) except where the native panel is the point.
+"""
+
+import json
+import math
+import subprocess
+import sys
+
+import cv2
+import numpy as np
+import pytest
+
+from autoland.cli import main
+from autoland.rng import module_rngs, run_seed_sequence
+from autoland.sim.loop import RunResult
+from autoland.sim.recorder import STAGES
+from autoland.sim.scenario import Scenario
+from autoland.sim.video import (
+    ApproachVideo,
+    VideoError,
+    check_video_path,
+    frame_times,
+    overlay_at,
+    render_video,
+    render_video_cli,
+    video_rng,
+)
+from autoland.sim.vision import VisionConfig
+
+DURATION_S = 0.6
+PANEL_PX = 160
+
+
+def synthetic_run(detections: bool = True) -> RunResult:
+    """A recorded approach: 60 Hz ticks along a 3° glide path from 800 m before the aim
+    point, with ΔY/ΔZ ramps distinct at every tick and a stage change at 0.3 s."""
+    t = np.arange(0.0, DURATION_S + 1e-9, 1.0 / 60.0)
+    x = -740.0 + 20.0 * t
+    y = 1.0 + (60.0 - x) * math.tan(math.radians(3.0))
+    stage = np.where(t < 0.3, STAGES.index("approach"), STAGES.index("final")).astype(float)
+    series = {
+        "t_s": t,
+        "x_m": x,
+        "y_m": y,
+        "z_m": 0.5 - 0.2 * t,
+        "yaw_deg": np.full_like(t, 0.5),
+        "pitch_deg": np.full_like(t, 1.0),
+        "roll_deg": np.full_like(t, -1.0),
+        "dy_m": 0.1 + t,
+        "dz_m": -0.3 * t,
+        "wheel_height_m": y - 0.9,
+        "height_agl_m": y,
+        "stage": stage,
+    }
+    summary = {
+        "success": True,
+        "reason": "",
+        "stages": [
+            {"t_s": 0.0, "stage": "approach", "section": "localiser", "phase": "capture"},
+            {"t_s": 0.0, "stage": "approach", "section": "glide-path", "phase": "capture"},
+            {"t_s": 0.3, "stage": "final", "section": "glide-path", "phase": "track"},
+        ],
+    }
+    det = {}
+    if detections:
+        tc = np.arange(0.0, DURATION_S, 0.04)
+        n = len(tc)
+        det = {
+            "t_s": list(tc),
+            "tracking": [i > 0 for i in range(n)],
+            "n_found": [3] * n,
+            "has_fix": [True] * n,
+            "accepted": [i != 5 for i in range(n)],
+            "range_m": [0.0] * n,
+            "fix_err_x_m": [0.0] * n,
+            "fix_err_y_m": [0.0] * n,
+            "fix_err_z_m": [0.0] * n,
+            "reason": [""] * n,
+        }
+    return RunResult(summary=summary, series=series, detections=det)
+
+
+SCENARIO = Scenario(navigator="vision-ins", vision=VisionConfig(visibility_m=10000.0), seed=3)
+
+
+@pytest.fixture(scope="module")
+def run_result():
+    return synthetic_run()
+
+
+@pytest.fixture(scope="module")
+def video(run_result):
+    v = ApproachVideo(run_result, SCENARIO, panel_width_px=PANEL_PX)
+    yield v
+    v.close()
+
+
+# -- the file ---------------------------------------------------------------------------------
+@pytest.mark.parametrize("suffix", [".mp4", ".avi"])
+def test_video_file_has_the_expected_frames_and_size(run_result, video, tmp_path, suffix):
+    fps = 10.0
+    path = tmp_path / f"approach{suffix}"
+    info = video.write(path, fps)
+    assert path.exists() and info.size_bytes == path.stat().st_size > 0
+    assert not list(tmp_path.glob(".*part*"))  # written atomically, the temp file renamed
+    cap = cv2.VideoCapture(str(path))
+    assert cap.isOpened()
+    frames = []
+    while True:
+        ok, img = cap.read()
+        if not ok:
+            break
+        frames.append(img)
+    cap.release()
+    # Duration × fps within one frame (floor(0.6 × 10) + 1 = 7 frames: 0.0 ... 0.6 s).
+    assert abs(len(frames) - DURATION_S * fps) <= 1
+    assert len(frames) == info.n_frames == len(frame_times(run_result.series, fps))
+    width = 2 * PANEL_PX if video.has_visible else PANEL_PX
+    assert frames[0].shape == (128, width, 3)  # the sensor's 640:512 aspect
+    assert (info.width_px, info.height_px) == (width, 128)
+
+
+def test_png_still(video, tmp_path):
+    path = tmp_path / "still.png"
+    info = video.write(path, still_t_s=0.2)
+    img = cv2.imread(str(path))
+    assert info.n_frames == 1 and img.shape[:2] == (128, info.width_px)
+
+
+# -- what the frames show ---------------------------------------------------------------------
+def test_overlay_values_are_the_series_values(run_result, video):
+    s = run_result.series
+    for t in frame_times(s, 10.0):
+        ov = overlay_at(run_result, float(t))
+        i = int(np.argmin(np.abs(s["t_s"] - t)))  # the nearest recorded tick
+        assert ov.row == i and ov.t_s == s["t_s"][i]
+        assert ov.dy_m == s["dy_m"][i] and ov.dz_m == s["dz_m"][i]
+        assert ov.height_m == s["wheel_height_m"][i]
+        assert ov.range_m == pytest.approx(math.dist((s["x_m"][i], s["y_m"][i], s["z_m"][i]),
+                                                     (0, 0, 0)), rel=1e-12)
+        expected = "final/glide-path/track" if s["t_s"][i] >= 0.3 else \
+            "approach/glide-path/capture"
+        assert ov.mode == expected and ov.stage == STAGES[int(s["stage"][i])]
+        text = "\n".join(ov.lines())
+        assert f"dY {s['dy_m'][i]:+7.2f} m" in text and f"dZ {s['dz_m'][i]:+7.2f} m" in text
+        assert expected in text
+    # The renderer prints exactly this overlay.
+    assert video.render_frame(0.45).overlay == overlay_at(run_result, 0.45)
+    # The run's vision status at the latest camera frame (frame 5 at 0.20 s: rejected fix).
+    rejected = "run: tracking, 3 found, fix rejected by the filter"
+    assert overlay_at(run_result, 0.21).vision == rejected
+    assert overlay_at(run_result, 0.0).vision == "run: acquisition, 3 found, fix accepted"
+
+
+@pytest.mark.parametrize("panel", [PANEL_PX, 640])
+def test_swir_panel_shows_the_beacons_above_the_background(run_result, panel):
+    # 800 m out in 10 km visibility by day every beacon is far above its noise (integrated
+    # SNR in the hundreds), so the display's detail layer is at full scale on it: 0.4 of the
+    # range, 102 grey levels, above the local scene. Asserted: 50 levels (half the detail
+    # layer) above both the panel median and the median of a ring 3-6 panel px around it.
+    with ApproachVideo(run_result, SCENARIO, panel_width_px=panel, visible=False) as v:
+        f = v.render_frame(0.3)
+    assert f.beacon_in_view.all()
+    sw = f.swir.astype(float)
+    h, w = sw.shape
+    assert (w, h) == (panel, panel * 512 // 640)
+    vv, uu = np.mgrid[0:h, 0:w]
+    for u, v in f.beacon_uv_panel:
+        iu, iv = int(round(u)), int(round(v))
+        assert 1 <= iu < w - 1 and 1 <= iv < h - 1
+        r = np.hypot(uu - u, vv - v)
+        ring = np.median(sw[(r >= 3) & (r <= 6)])
+        peak = sw[iv - 1 : iv + 2, iu - 1 : iu + 2].max()
+        assert peak > max(np.median(sw), ring) + 50, (peak, ring, np.median(sw))
+
+
+def test_detected_centroids_are_marked_when_the_run_recorded_detections(run_result, video):
+    f = video.render_frame(0.3)
+    assert len(f.detected_uv_panel) == 3
+    # The detector's centroids sit on the true images to a small fraction of a sensor pixel
+    # (SNR in the hundreds); 0.5 panel px (2 sensor px at 160 px) is the rounding of a ring.
+    assert np.abs(f.detected_uv_panel - f.beacon_uv_panel).max() < 0.5
+    green = (f.image[..., 1] > 150) & (f.image[..., 0] < 120) & (f.image[..., 2] < 120)
+    assert green[:, -PANEL_PX:].sum() > 20  # rings on the SWIR panel
+    with ApproachVideo(synthetic_run(detections=False), SCENARIO, panel_width_px=PANEL_PX,
+                       visible=False) as v:
+        g = v.render_frame(0.3)
+    assert len(g.detected_uv_panel) == 0 and g.overlay.vision == ""
+
+
+def test_visible_panel_matches_the_camera(video):
+    # The lit view is rendered by the same camera pose: sky above the horizon, ground below.
+    if not video.has_visible:
+        pytest.skip(f"no visible panel here: {video.visible_error}")
+    f = video.render_frame(0.3)
+    vis = f.visible.astype(float)
+    assert vis.shape == (128, PANEL_PX, 3)
+    top, bottom = vis[:10].mean(axis=(0, 1)), vis[-10:].mean(axis=(0, 1))
+    assert top[2] > top[1] and bottom[1] > bottom[2]  # blue sky, green grass
+
+
+# -- randomness -------------------------------------------------------------------------------
+def test_noise_is_reproducible_and_its_own_stream(run_result):
+    def panel(seed):
+        sc = Scenario(navigator="vision-ins", seed=seed)
+        with ApproachVideo(run_result, sc, panel_width_px=PANEL_PX, visible=False) as v:
+            return v.render_frame(0.1).swir
+
+    assert np.array_equal(panel(3), panel(3))
+    assert not np.array_equal(panel(3), panel(4))
+    first = video_rng(3).random(4)
+    for name, g in module_rngs(run_seed_sequence(3)).items():
+        assert not np.allclose(g.random(4), first), name
+    assert not np.allclose(video_rng(3, run_index=0).random(4), first)
+
+
+# -- validation and the CLI -------------------------------------------------------------------
+def _main(args, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    out = capsys.readouterr()
+    return exc.value.code, out.out, out.err
+
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--video", "/no/such/folder/a.mp4"], "does not exist"),
+        (["--video", "approach.gif"], "unsupported file type '.gif'; expected .mp4, .avi, .png"),
+        (["--video", "approach"], "unsupported file type"),
+        (["--video", "."], "is a directory"),
+        (["--video", "a.mp4", "--video-fps", "0"], "--video-fps"),
+        (["--video-fps", "5"], "--video-fps needs --video"),
+    ],
+)
+def test_bad_video_options_exit_2_before_the_flight(args, needle, capsys, monkeypatch):
+    import autoland.sim.loop
+
+    def no_flight(*a, **k):
+        raise AssertionError("the flight ran before the video options were checked")
+
+    monkeypatch.setattr(autoland.sim.loop, "run", no_flight)
+    code, out, err = _main(["fly", *args], capsys)
+    assert code == 2
+    assert needle in err and len(err.strip().splitlines()) == 1
+    assert "Traceback" not in out + err
+
+
+def test_video_path_in_the_out_folder_to_be_created_is_accepted(tmp_path):
+    assert check_video_path(tmp_path / "new" / "a.mp4", will_create=(tmp_path / "new",))
+    with pytest.raises(VideoError, match="does not exist"):
+        check_video_path(tmp_path / "new" / "a.mp4")
+
+
+def test_fly_video_end_to_end(tmp_path):
+    # A short real approach (300 m out, GPS-denied on analytic vision fixes) to a full stop,
+    # rendered at 0.5 frame/s with native 640 px panels. In a process of its own: pyrender
+    # deleting one renderer ends the EGL display of every other one in the process (the
+    # module's `video` fixture).
+    proc = subprocess.run(
+        [sys.executable, "-m", "autoland.cli", "fly", "--start-distance", "300", "--nav",
+         "vision-ins", "--vision-fidelity", "analytic", "--out", "run", "--no-plot",
+         "--video", "run/approach.mp4", "--video-fps", "0.5"],
+        capture_output=True, text=True, timeout=300, cwd=tmp_path,
+    )
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    cap = cv2.VideoCapture(str(tmp_path / "run" / "approach.mp4"))
+    n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
+    width = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH))
+    height = int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT))
+    cap.release()
+    assert abs(n - summary["sim_time_s"] * 0.5) <= 1
+    assert height == 512 and width in (640, 1280)
+    assert "video: run/approach.mp4" in proc.stdout
+    if width == 640:  # no EGL here: the warning says so in one line
+        assert "without the visible panel" in proc.stderr
+
+
+def test_missing_pyrender_drops_the_visible_panel_with_one_warning(run_result, tmp_path,
+                                                                   capsys, monkeypatch):
+    monkeypatch.setattr(ApproachVideo, "_open_renderer",
+                        lambda self: (None, "ImportError: No module named 'pyrender'"))
+    path = tmp_path / "a.mp4"
+    info = render_video_cli(run_result, SCENARIO, path, 5.0, quiet=True)
+    err = capsys.readouterr().err
+    assert info is not None and not info.visible_panel and info.width_px == 640
+    warnings = [line for line in err.splitlines() if "warning" in line]
+    assert len(warnings) == 1 and "pyrender" in warnings[0]
+    assert cv2.VideoCapture(str(path)).get(cv2.CAP_PROP_FRAME_WIDTH) == 640
+    # The library call drops it the same way and tells through `warn`.
+    said = []
+    render_video(run_result, SCENARIO, tmp_path / "b.mp4", 5.0, panel_width_px=PANEL_PX,
+                 warn=said.append)
+    assert len(said) == 1 and "SWIR panel alone" in said[0]
+
+
+def test_a_run_without_series_reports_no_video(tmp_path, capsys):
+    empty = RunResult(summary={"reason": "trim failed: x"})
+    assert render_video_cli(empty, SCENARIO, tmp_path / "a.mp4", 15.0) is None
+    assert "no time series" in capsys.readouterr().err
+    assert not (tmp_path / "a.mp4").exists()
+
