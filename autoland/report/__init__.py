@@ -11,6 +11,7 @@ import base64
 import io
 import json
 import math
+import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -18,6 +19,7 @@ import numpy as np
 
 from autoland.campaign.store import ResultStore
 from autoland.flight.profile import load_profile
+from autoland.report.minimum import MinimumStudy, minimum_study
 from autoland.report.stats import ellipse, tail_probability, wilson_interval
 
 __all__ = ["write_report", "CampaignData", "load_campaign_data"]
@@ -268,6 +270,188 @@ def _figures(datasets: list[CampaignData]) -> list[tuple[str, str, object]]:
     return figs
 
 
+# -- meteorological minimum ---------------------------------------------------------------------
+def _study(d: CampaignData) -> MinimumStudy | None:
+    return minimum_study(d.columns, d.meta.get("campaign", {}).get("sweep", {}))
+
+
+def _minimum_figures(d: CampaignData, study: MinimumStudy) -> list[tuple[str, str, object]]:
+    """Success rate and acquisition range against visibility, one line per group."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+    from matplotlib.ticker import FuncFormatter
+
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    styles = [("-", "o"), ("--", "s"), (":", "^"), ("-.", "D")]
+    first = study.group_axes[0] if study.group_axes else None
+    firsts = list(dict.fromkeys(dict(g.group).get(first) for g in study.groups))
+    rests = list(dict.fromkeys(g.group[1:] for g in study.groups))
+    vis = sorted({p.visibility_m for g in study.groups for p in g.points})
+    log_x = len(vis) > 1 and vis[-1] / vis[0] > 3.0
+    n_groups = max(len(study.groups), 1)
+
+    def look(g):
+        c = colours[firsts.index(dict(g.group).get(first)) % len(colours)]
+        ls, marker = styles[rests.index(g.group[1:]) % len(styles)]
+        return c, ls, marker
+
+    def dodge(i, x):
+        # Side by side so that error bars do not hide each other (a few % of a decade).
+        off = (i - (n_groups - 1) / 2) * 0.012
+        x = np.asarray(x, dtype=float)
+        return x * 10**off if log_x else x + off * (vis[-1] - vis[0] if len(vis) > 1 else 1)
+
+    def axes_style(ax):
+        if log_x:
+            ax.set_xscale("log")
+            ax.set_xticks(vis, [f"{v:g}" for v in vis])
+            ax.minorticks_off()
+        ax.set_xlabel("meteorological visibility [m]" + (" (log scale)" if log_x else ""))
+        ax.grid(alpha=0.3)
+
+    pct = 100 * study.target
+    conf = f"{100 * study.confidence:g} %"
+    figs = []
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 5.4), width_ratios=(3, 2),
+                                  layout="constrained")
+    ax.axhline(pct, color="k", lw=0.9, ls=":")
+    ax.annotate(f"{pct:g} %", (1.0, pct), xycoords=("axes fraction", "data"),
+                xytext=(-4, -10), textcoords="offset points", ha="right", fontsize=8)
+    ax2.axhline(100 - pct, color="k", lw=0.9, ls=":")
+    ax2.annotate(f"{100 - pct:g} %", (1.0, 100 - pct), xycoords=("axes fraction", "data"),
+                 xytext=(-4, 3), textcoords="offset points", ha="right", fontsize=8)
+    handles = []
+    worst = []
+    for i, g in enumerate(study.groups):
+        c, ls, marker = look(g)
+        x = dodge(i, [p.visibility_m for p in g.points])
+        rate = np.array([100 * p.rate for p in g.points])
+        # Clipped at 0: at k = n the bound equals the rate up to rounding.
+        lo = np.maximum(0.0, rate - [100 * p.lower for p in g.points])
+        hi = np.maximum(0.0, [100 * p.upper for p in g.points] - rate)
+        ax.errorbar(x, rate, yerr=[lo, hi], color=c, ls=ls, marker=marker, ms=5, capsize=3,
+                    lw=1.3)
+        # The tested quantity: the upper bound on the failure rate, 1 − Wilson lower bound.
+        fail = np.array([100 * (1 - p.lower) for p in g.points])
+        worst.append(fail.min())
+        ax2.plot(x, fail, color=c, ls=ls, marker=marker, ms=5, lw=1.3)
+        text = _min_text(g.minimum_m, g, f"no minimum at {conf}")
+        text += f" (point estimate {_min_text(g.point_minimum_m, g, 'none')})"
+        handles.append(Line2D([], [], color=c, ls=ls, marker=marker, label=f"{g.label}: {text}"))
+        if g.minimum_m is not None:
+            for a_, y in ((ax, pct), (ax2, 100 - pct)):
+                a_.plot(dodge(i, [g.minimum_m]), [y], marker="*", ms=16, color=c, mec="k",
+                        zorder=5)
+    handles.append(Line2D([], [], color="k", ls="", marker="*", ms=12,
+                          label=f"minimum: Wilson lower bound ≥ {pct:g} % from here upward"))
+    ax.set_ylim(-3, 104)
+    ax.set_ylabel(f"landed [%] ({conf} Wilson CI)")
+    ax2.set_yscale("log")
+    ax2.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax2.set_ylim(0.5 * min(min(worst, default=100.0), 100 - pct), 130)
+    ax2.set_ylabel(f"failure rate, {conf} upper bound [%] (log scale)")
+    for a_ in (ax, ax2):
+        axes_style(a_)
+    fig.legend(handles=handles, fontsize=7.5, loc="outside lower center", ncols=2)
+    figs.append((
+        f"{d.name}: success rate against visibility",
+        f"One line per {' × '.join(study.group_axes) or 'campaign'} setting; error bars are "
+        f"{100 * study.confidence:g} % Wilson intervals over {study.runs_per_cell}"
+        f"{'+' if any(g.runs_per_cell > study.runs_per_cell for g in study.groups) else ''} "
+        f"run{'' if study.runs_per_cell == 1 else 's'} per cell; failed simulations count as "
+        f"not landed; points are set slightly apart along the axis to keep the bars "
+        f"readable. Right: the upper {100 * study.confidence:g} % bound on the failure "
+        f"rate (1 − the Wilson lower bound), the quantity the minimum tests; a cell passes "
+        f"below the {100 - pct:g} % line. A star marks a group's meteorological minimum; none "
+        f"is drawn where no "
+        f"swept visibility demonstrates {pct:g} % at {100 * study.confidence:g} % confidence "
+        f"({study.runs_needed} landings without a failure per cell would).",
+        fig,
+    ))
+
+    fig, ax = plt.subplots(figsize=(9, 4.8), constrained_layout=True)
+    for i, g in enumerate(study.groups):
+        c, ls, marker = look(g)
+        pts = [p for p in g.points if p.range_n]
+        if not pts:
+            continue
+        x = dodge(i, [p.visibility_m for p in pts])
+        med = np.array([p.range_median_m for p in pts])
+        lo = np.array([p.range_min_m for p in pts])
+        hi = np.array([p.range_max_m for p in pts])
+        ax.fill_between(x, lo, hi, color=c, alpha=0.12, lw=0)
+        ax.errorbar(x, med, yerr=[med - lo, hi - med], color=c, ls=ls, marker=marker, ms=5,
+                    capsize=3, lw=1.3, label=g.label)
+    start = _floats(d, "input_start_distance_m")
+    start = start[np.isfinite(start)]
+    if len(start):
+        ax.axhline(float(np.max(start)), color="0.3", lw=0.9, ls="--",
+                   label=f"approach start ({np.max(start):.0f} m from the threshold)")
+    ax.plot(vis, vis, color="0.6", lw=0.8, ls=":", label="range = visibility")
+    ax.set_ylabel("slant range from the threshold at the first vision fix [m]")
+    axes_style(ax)
+    ax.legend(fontsize=7, loc="best")
+    figs.append((
+        f"{d.name}: acquisition range against visibility",
+        "Slant range from the runway threshold (the runway frame's origin) to the aircraft "
+        "at the first accepted vision fix, not the camera's distance to the beacons: median, with "
+        "the min–max over the cell's runs as bars and band. Runs without a fix are left out "
+        "(the table gives their count). A fix at the approach start means the beacons were "
+        "already visible there: the range is then censored by the start distance, not by "
+        "the atmosphere.",
+        fig,
+    ))
+    return figs
+
+
+def _min_text(v: float | None, g, none: str = "none") -> str:
+    """A group's minimum as text; at the lowest swept visibility it is only a bound (≤)."""
+    if v is None:
+        return none
+    return f"≤ {v:.0f} m" if v <= g.lowest_swept_m else f"{v:.0f} m"
+
+
+def _minimum_context(study: MinimumStudy) -> dict:
+    """Sentences and tables of the meteorological-minimum section."""
+    m = _min_text
+    table = [
+        [g.label, m(g.minimum_m, g), m(g.point_minimum_m, g), str(g.runs_per_cell),
+         str(study.runs_needed)]
+        for g in study.groups
+    ]
+    cells = []
+    for g in study.groups:
+        for p in g.points:
+            rng = (f"{p.range_median_m:.0f} ({p.range_min_m:.0f}–{p.range_max_m:.0f})"
+                   if p.range_n else "–")
+            cells.append([
+                g.label, f"{p.visibility_m:.0f}",
+                f"{p.successes} / {p.n}" + (f" ({p.sim_failures} failed to simulate)"
+                                            if p.sim_failures else ""),
+                f"{100 * p.rate:.0f} %", f"{100 * p.lower:.1f}–{100 * p.upper:.1f} %",
+                "yes" if p.lower >= study.target else "no",
+                f"{p.range_n} / {p.n}", rng,
+            ])
+    pct, conf = f"{100 * study.target:g} %", f"{100 * study.confidence:g} %"
+    return {
+        "claims": list(study.claims),
+        "target": pct,
+        "confidence": conf,
+        "runs_needed": study.runs_needed,
+        "table_head": ["group", f"minimum ({pct} at {conf})",
+                       "point-estimate minimum (not a confidence statement)",
+                       "runs per cell", "runs per cell needed (zero failures)"],
+        "table": table,
+        "cells_head": ["group", "visibility [m]", "landed", "rate", f"{conf} Wilson CI",
+                       f"lower bound ≥ {pct}", "runs with a fix",
+                       "first-fix range [m], median (min–max)"],
+        "cells": cells,
+    }
+
+
 # -- tables ------------------------------------------------------------------------------------
 def _summary_rows(d: CampaignData) -> list[tuple[str, str]]:
     success = np.array([bool(v) for v in d.columns.get("success", [])])
@@ -380,6 +564,11 @@ def write_report(
     figures = _figures(datasets)
     import matplotlib.pyplot as plt
 
+    minimum = []  # per campaign: (section context, figures) or None
+    for d in datasets:
+        study = _study(d)
+        minimum.append(None if study is None else (_minimum_context(study),
+                                                   _minimum_figures(d, study)))
     context = {
         "title": " vs ".join(d.name for d in datasets) + " — accuracy report",
         "campaigns": [
@@ -392,8 +581,12 @@ def write_report(
                 "criteria": _criteria_rows(d),
                 "cells": _cell_rows(d),
                 "limits": d.limits,
+                "minimum": None if mm is None else dict(mm[0], figures=[
+                    {"title": t, "caption": c, "png": base64.b64encode(_fig_to_png(f)).decode()}
+                    for t, c, f in mm[1]
+                ]),
             }
-            for d in datasets
+            for d, mm in zip(datasets, minimum, strict=True)
         ],
         "figures": [
             {"title": t, "caption": c, "png": base64.b64encode(_fig_to_png(f)).decode()}
@@ -406,11 +599,12 @@ def write_report(
         path = out_dir / "report.html"
         _atomic_text(path, html)
         written.append(path)
+    minimum_figures = [f for mm in minimum if mm is not None for f in mm[1]]
     if "pdf" in formats:
         path = out_dir / "report.pdf"
-        _write_pdf(path, html, context, figures)
+        _write_pdf(path, html, context, minimum_figures + figures)
         written.append(path)
-    for _, _, f in figures:
+    for _, _, f in minimum_figures + figures:
         plt.close(f)
     return written
 
@@ -454,6 +648,16 @@ def _pdfpages(path: Path, context: dict, figures) -> None:
             if c["criteria"]:
                 lines.append("criterion | limit | exceedances | tail probability")
                 lines += [" | ".join(r) for r in c["criteria"]]
+            mm = c.get("minimum")
+            if mm:
+                lines += ["", "Meteorological minimum", ""]
+                lines += [w for claim in mm["claims"] for w in textwrap.wrap(claim, 95)]
+                lines += ["", "group | minimum (95 %) | point-estimate minimum | runs per cell "
+                          "| runs needed"]
+                lines += [" | ".join(r) for r in mm["table"]]
+                lines += ["", "group | visibility [m] | landed | rate | Wilson CI | runs with a fix"
+                          " | first-fix range [m]"]
+                lines += [" | ".join(r[:5] + r[6:]) for r in mm["cells"]]
             fig.text(0.08, 0.95, "\n".join(lines), va="top", family="monospace", fontsize=8)
             pdf.savefig(fig)
             plt.close(fig)
