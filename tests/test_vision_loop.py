@@ -53,3 +53,24 @@ def test_beacons_lost_for_two_seconds_coasts_and_reacquires():
     lost = [e for e in s["nav_events"] if "vision lost" in e and 30.0 <= float(e.split()[0]) < 31.0]
     back = [e for e in s["nav_events"] if "reacquired" in e and 32.0 <= float(e.split()[0]) < 32.5]
     assert lost and back, events
+
+
+def test_camera_latency_fixes_are_fused_at_their_time_of_validity():
+    """A fix reaches the navigator `latency_s` after its frame; the navigator fuses it at the
+    frame's time (it extrapolates over the lag). With 100 ms of latency -- three times the
+    default, half the navigator's staleness limit -- the approach must still land with the
+    gate navigation error of the zero-latency run's order (a few cm, < 0.5 m: the issue's
+    figure), and the frames logged must carry their capture times on the camera's 25 Hz
+    grid, not the delivery times."""
+    r = _fly(vision={"latency_s": 0.1})
+    s = r.summary
+    assert s["success"], s["reason"]
+    assert s["nav_error_at_gate_m"] < 0.5
+    assert s["vision_fixes"] > 0.9 * s["vision_frames"]
+    t = np.asarray(r.detections["t_s"])
+    frame_index = t * 25.0
+    # the loop's 60 Hz tick quantises capture times to within one tick of the 25 Hz grid
+    assert np.all(np.abs(frame_index - np.round(frame_index)) * 0.04 < 1.0 / 60.0 + 1e-9)
+    assert np.all(np.diff(t) > 0)
+    with pytest.raises(ValueError, match="latency"):
+        VisionConfig(latency_s=0.5)

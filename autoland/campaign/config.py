@@ -70,6 +70,7 @@ SCENARIO_KEYS: dict[str, tuple[type | tuple, str]] = {
     "wind_from_deg_true": (_NUM, "direction the wind blows from [deg true]"),
     "runway_heading_deg": (_NUM, "runway true heading [deg]"),
     "visibility_m": (_NUM, "meteorological visibility [m] (used by vision navigators)"),
+    "camera_latency_s": (_NUM, "0..0.2 s from exposure to the fix reaching the navigator"),
     "max_time_s": (_NUM, "simulated time limit [s]"),
 }
 _NUMERIC = {k for k, (t, _) in SCENARIO_KEYS.items() if t == _NUM}
@@ -206,6 +207,7 @@ def scenario_from_inputs(v: dict[str, Any], seed: int, run: int | None) -> Scena
             illumination=v.get("illumination", "day"),
             power=v.get("beacon_power", "fixed"),
             fidelity=v.get("vision_fidelity", "analytic"),
+            latency_s=float(v.get("camera_latency_s", VisionConfig.latency_s)),
         ),
         seed=seed,
         run_index=run,
@@ -231,6 +233,7 @@ def _check_value(path, where, key, value) -> None:
         (key == "start_distance_m" and not 100.0 <= value <= 20000.0)
         or (key == "wind_speed_m_s" and not 0.0 <= value <= 40.0)
         or (key == "turbulence_sigma_m_s" and value < 0)
+        or (key == "camera_latency_s" and not 0.0 <= value <= 0.2)
         or (key in ("turbulence_length_m", "visibility_m", "max_time_s") and value <= 0)
         or (key == "navigator"
             and value not in ("truth", "noisy", "gps-ins", "vision-ins", "vision-gps-ins"))

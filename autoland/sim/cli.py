@@ -126,6 +126,14 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
     help="Beacon constellation preset or TOML file.",
 )
 @click.option(
+    "--camera-latency",
+    "camera_latency",
+    type=click.FloatRange(0.0, 0.2),
+    default=0.03,
+    show_default=True,
+    help="Seconds from exposure to the fix reaching the navigator.",
+)
+@click.option(
     "--vision-fidelity",
     type=click.Choice(["pixels", "analytic"]),
     default="pixels",
@@ -201,6 +209,7 @@ def cli(
     beacon_power,
     constellation,
     vision_fidelity,
+    camera_latency,
     gps_fault,
     fault_height,
     spoof_rate,
@@ -242,7 +251,7 @@ def cli(
             param_hint="--start-distance",
         )
     vision = _vision_config(
-        visibility_m, illumination, beacon_power, constellation, vision_fidelity
+        visibility_m, illumination, beacon_power, constellation, vision_fidelity, camera_latency
     )
     video_fps = _check_video(video_path, video_fps, out_dir)
     nav_options = {}
@@ -328,7 +337,7 @@ def _check_video(path, fps, out_dir):
         raise click.BadParameter(str(exc), param_hint="--video-fps") from None
 
 
-def _vision_config(visibility_m, illumination, power, constellation, fidelity):
+def _vision_config(visibility_m, illumination, power, constellation, fidelity, latency_s):
     from autoland.constellation import ConstellationError, load_constellation
     from autoland.sim.vision import VisionConfig
 
@@ -353,6 +362,7 @@ def _vision_config(visibility_m, illumination, power, constellation, fidelity):
         illumination=illumination,
         power=power,
         fidelity=fidelity,
+        latency_s=latency_s,
     )
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import time
 import traceback
+from collections import deque
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -286,7 +287,12 @@ def _run(
 
         vision = VisionPipeline(scenario.vision, profile.mount, rngs["sensor"], rngs["vision"])
     frames_log: list[tuple] = []
+    in_flight: deque = deque()  # camera frames taken whose fixes have not reached nav yet
     gate_nav_error = math.nan
+    # Navigation error (estimate − truth, runway axes) when the wheels first come down through
+    # this height on the approach: the vision issue's accuracy gate.
+    nav_check_height_m = 30.0
+    nav_error_check = np.full(3, math.nan)
     controller = LandingController(profile, scenario.runway, model.trim_controls)
     controller.modes.start(state.t_s)
     turb, turb_follows_height = build_turbulence(
@@ -313,32 +319,47 @@ def _run(
         # Camera frame after the IMU update, so that the prediction (ROI windows, the
         # solver's zero approximation) and the fix are at the same time; a second update then
         # gives the controller the estimate with the fix in it.
-        if vision is not None and vision.due(state.t_s):
-            predicted = nav.predicted_body_pose(state.t_s)
-            res = vision.process(state, None if predicted is None else predicted[:2])
-            accepted = False
-            if res.has_fix:
-                accepted = nav.add_vision_fix(
-                    state.t_s, res.body_position_m, res.body_ypr_rad, res.covariance
+        if vision is not None:
+            if vision.due(state.t_s):
+                predicted = nav.predicted_body_pose(state.t_s)
+                res = vision.process(state, None if predicted is None else predicted[:2])
+                # The fix reaches the navigator `latency_s` after its time of validity.
+                in_flight.append((state.t_s, res, state.position_m.copy()))
+            fused = False
+            while in_flight and in_flight[0][0] + vision.config.latency_s <= state.t_s + 1e-9:
+                t_frame, res, truth_position_m = in_flight.popleft()
+                accepted = False
+                if res.has_fix:
+                    accepted = nav.add_vision_fix(
+                        t_frame, res.body_position_m, res.body_ypr_rad, res.covariance
+                    )
+                    fused = fused or accepted
+                err = (
+                    (res.body_position_m - truth_position_m) if res.has_fix else (math.nan,) * 3
                 )
-                if accepted:
-                    nav_est = nav.update(state)
-            err = (res.body_position_m - state.position_m) if res.has_fix else (math.nan,) * 3
-            frames_log.append(
-                (
-                    state.t_s,
-                    res.mode == "tracking",
-                    res.n_found,
-                    res.has_fix,
-                    accepted,
-                    float(np.linalg.norm(state.position_m)),
-                    *err,
-                    res.reason,
+                frames_log.append(
+                    (
+                        t_frame,
+                        res.mode == "tracking",
+                        res.n_found,
+                        res.has_fix,
+                        accepted,
+                        float(np.linalg.norm(truth_position_m)),
+                        *err,
+                        res.reason,
+                    )
                 )
-            )
+            if fused:
+                nav_est = nav.update(state)
         u = controller.update(nav_est, dt_ctrl)
         if controller.gate and math.isnan(gate_nav_error):
             gate_nav_error = float(np.linalg.norm(nav_est.position_m - state.position_m))
+        if (
+            math.isnan(nav_error_check[0])
+            and controller.dev.wheel_height_m <= nav_check_height_m
+            and controller.modes.stage in ("approach", "final")
+        ):
+            nav_error_check = np.asarray(nav_est.position_m - state.position_m, dtype=float)
         model.apply(u)
         dev = controller.dev
         stage = controller.modes.stage
@@ -421,6 +442,9 @@ def _run(
             touchdown_sideslip_deg=math.degrees(td["sideslip_rad"]),
         )
     summary["nav_error_at_gate_m"] = gate_nav_error
+    summary["nav_error_30m_x_m"] = float(nav_error_check[0])
+    summary["nav_error_30m_y_m"] = float(nav_error_check[1])
+    summary["nav_error_30m_z_m"] = float(nav_error_check[2])
     summary["nav_events"] = [f"{t:.2f} s: {text}" for t, text in getattr(nav, "events", [])]
     if vision is not None:
         n_fix = sum(1 for f in frames_log if f[3])

@@ -58,6 +58,11 @@ class VisionConfig:
     noise_floor_px : float
         Smallest centroid noise the pose covariance assumes [px] (residual centroid bias and
         model error; the frame's own Cramér–Rao bound is used above it).
+    latency_s : float
+        From the middle of the exposure to the fix reaching the navigator [s]: half the
+        2 ms exposure, the readout of a 640×512 frame at 60 Hz (~16 ms), detection and the
+        solve (a few ms) -- about 30 ms with margin. The navigator fuses the fix at its time of
+        validity (it extrapolates over the lag), so latency costs accuracy, not consistency.
     """
 
     constellation: str = "paper-3"
@@ -71,8 +76,11 @@ class VisionConfig:
     fidelity: str = "pixels"
     analytic_snr: float = 8.0
     obscured_s: tuple[tuple[float, float], ...] = ()
+    latency_s: float = 0.03
 
     def __post_init__(self) -> None:
+        if not 0.0 <= self.latency_s <= 0.2:
+            raise ValueError(f"camera latency {self.latency_s} s: expected 0 to 0.2 s")
         if not self.visibility_m > 0:
             raise ValueError(f"visibility {self.visibility_m} m: expected > 0")
         if not 1.0 <= self.rate_hz <= 120.0:
