@@ -542,3 +542,43 @@ def test_estimate_outputs_come_from_the_sensors():
         t = low.state(k / RATE)
         est = nav2.update(t)
     assert abs(est.height_agl_m - t.height_agl_m) < 5 * 0.01 * t.height_agl_m
+
+
+def test_inertial_feed_at_the_fdm_rate_sees_what_a_tick_rate_read_aliases():
+    """The loop feeds the IMU every 120 Hz FDM step (`feed_inertial`), not only at the 60 Hz
+    controller ticks. A vibration at the 60 Hz Nyquist frequency of the ticks (gear chatter:
+    +a, -a on alternate FDM steps) averages to zero over each step pair, but read at the ticks
+    alone it is always +a: a bias a that the INS integrates into velocity at a m/s² per second
+    (this stopped a vision-INS rollout from ever seeing the aircraft stop). Over 10 s of
+    dead reckoning on an 0.5 m/s² chatter the tick-only filter must be off by metres per
+    second (a t = 5 m/s), while the fed one must match the same filter without chatter (same
+    seed, so the same IMU noise and initial errors) to within the chatter's own velocity
+    ripple, a/(2 x 120 Hz) = 2 mm/s, with margin: 1 cm/s."""
+    traj = SyntheticApproach(start_x_m=-1500.0)
+
+    def final_velocity_error(chatter: float, feed: bool) -> float:
+        # (the synthetic truth is smooth: the trapezoid, end weight 0.5, integrates it)
+        nav = make_navigator("vision-ins", np.random.default_rng(3), imu_gyro_end_weight=0.5)
+        assert nav.wants_inertial
+
+        def truth(k):  # the truth at the end of the k-th 120 Hz FDM step
+            s = traj.state(k / 120.0)
+            f = s.specific_force_m_s2.copy()
+            f[0] += chatter * (-1.0) ** k
+            return replace(s, specific_force_m_s2=f)
+
+        nav.update(truth(0))
+        for k in range(1, 1201):
+            s = truth(k)
+            if feed:
+                values = s.body_rates_rad_s.tolist() + s.specific_force_m_s2.tolist()
+                nav.feed_inertial(s.t_s, values)
+            if k % 2 == 0:
+                est = nav.update(s)
+        return est.velocity_m_s - s.velocity_m_s
+
+    baseline = final_velocity_error(0.0, True)
+    fed = final_velocity_error(0.5, True)
+    tick_only = final_velocity_error(0.5, False)
+    assert np.linalg.norm(tick_only - baseline) > 2.0, (tick_only, baseline)
+    assert np.linalg.norm(fed - baseline) < 0.01, (fed, baseline)

@@ -299,6 +299,20 @@ class FlightModel:
         """Weight-on-wheels flags in :data:`CONTACT_NAMES` order."""
         return tuple(n is not None and n.get_double_value() > 0.5 for n in self._wow_nodes)
 
+    def inertial_values(self) -> list[float]:
+        """What an IMU at the CG senses now: body rates p, q, r [rad/s] and specific force
+        [m/s²], body FRD (the cheap per-FDM-step subset of :meth:`state`)."""
+        f = self._fdm
+        k_force = FT / f["inertia/mass-slugs"]  # lbf / slug = ft/s²
+        return [
+            f["velocities/p-rad_sec"],
+            f["velocities/q-rad_sec"],
+            f["velocities/r-rad_sec"],
+            f["forces/fbx-total-lbs"] * k_force,
+            f["forces/fby-total-lbs"] * k_force,
+            f["forces/fbz-total-lbs"] * k_force,
+        ]
+
     def height_agl_m(self) -> float:
         return self._fdm["position/h-agl-ft"] * FT
 

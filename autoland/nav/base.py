@@ -77,10 +77,18 @@ class Navigator(ABC):
     """Something that turns what the aircraft senses into a :class:`NavEstimate`."""
 
     name: str = "navigator"
+    #: True when the navigator's IMU wants the inertial truth of every FDM step
+    #: (:meth:`feed_inertial`) rather than only the states handed to :meth:`update`.
+    wants_inertial: bool = False
 
     @abstractmethod
     def update(self, truth: State) -> NavEstimate:
         """Return the estimate at ``truth.t_s`` using only what this navigator may see."""
+
+    def feed_inertial(self, t_s: float, values: list[float]) -> None:  # noqa: B027
+        """The inertial truth at the end of one FDM step: body rates [rad/s] ×3 and specific
+        force [m/s²] ×3, body FRD. The next :meth:`update` propagates through these samples
+        (an IMU at the FDM rate). Navigators without an IMU ignore it."""
 
 
 def _estimate(truth: State, position, velocity, ypr, height, airspeed, integrity) -> NavEstimate:

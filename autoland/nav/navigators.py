@@ -5,10 +5,13 @@ error-state EKF of :mod:`autoland.nav.ekf` and returns a :class:`~autoland.nav.b
 
 Calling pattern (the loop)
 --------------------------
-``update(truth)`` once per controller tick -- the loop feeds 60 Hz today -- propagates the INS
-over the time since the previous call with one IMU reading per ``1/imu_rate_hz`` (default
+``update(truth)`` once per controller tick (60 Hz in the loop) propagates the INS over the
+time since the previous call, then applies whichever of GPS (5 Hz), barometer (10 Hz) and
+compass (10 Hz) are due. The IMU reads either the inertial truth the loop hands over after
+every FDM step (:meth:`FilterNavigator.feed_inertial`: an IMU at the FDM rate, 120 Hz, which
+is what the loop does), or, without such samples, one reading per ``1/imu_rate_hz`` (default
 60 Hz: one per call; a higher rate sub-steps with the truth interpolated linearly between
-calls), then applies whichever of GPS (5 Hz), barometer (10 Hz) and compass (10 Hz) are due.
+calls).
 Vision fixes arrive asynchronously through :meth:`FilterNavigator.add_vision_fix` with their
 time of validity: a fix up to ``vision_max_latency_s`` older or newer than the filter is used
 by extrapolating the predicted measurement with the estimated velocity and body rates, with
@@ -21,8 +24,9 @@ applied as an iterated EKF update (see :meth:`FilterNavigator._iterate_vision`).
 ask :meth:`FilterNavigator.predicted_body_pose` for the ROI prediction and the pose solver's
 zero approximation.
 
-Driving it from the JSBSim loop: pass ``imu_gyro_end_weight = (d − 1)/(2d)`` for a state read
-every d FDM steps (0.25 for the loop's 120 Hz / 60 Hz; see :class:`autoland.nav.sensors.Imu`),
+Driving it from the JSBSim loop: pass ``imu_gyro_end_weight = (d − 1)/(2d)`` for a truth read
+every d FDM steps (0 when every step is fed, 0.25 for 60 Hz states at 120 Hz; see
+:class:`autoland.nav.sensors.Imu`),
 and ``gravity_m_s2`` if the runway's local gravity is known (JSBSim's differs from g₀ by a
 few mm/s², which the accelerometer-bias states otherwise absorb, as they absorb the Coriolis
 acceleration, 2Ω×v ≈ 3 mm/s², that this flat, non-rotating mechanisation leaves out).
@@ -313,6 +317,8 @@ class FilterNavigator(Navigator):
         (t [s], kind, NIS, dof, accepted) when ``record_innovations``.
     """
 
+    wants_inertial = True
+
     name = "filter"
 
     def __init__(self, rng: np.random.Generator, *, use_gps: bool, use_vision: bool,
@@ -347,6 +353,7 @@ class FilterNavigator(Navigator):
         self._valid = True
         self._last_est: NavEstimate | None = None
         self._truth_prev: State | None = None
+        self._inertial: list[tuple[float, list[float]]] = []  # samples since the last update
         p = cfg.gate_probability
         self._gate1 = chi2_quantile(1, p)
         self._gate3 = chi2_quantile(3, p)
@@ -512,8 +519,27 @@ class FilterNavigator(Navigator):
         self._last_est = est
         return est
 
+    def feed_inertial(self, t_s: float, values: list[float]) -> None:
+        if self.filter is not None:
+            self._inertial.append((t_s, values))
+
     def _propagate(self, truth: State, dt: float) -> None:
         kf = self.filter
+        samples, self._inertial = self._inertial, []
+        if samples and abs(samples[-1][0] - truth.t_s) < 1e-9:
+            # One IMU reading per FDM step, from that step's start and end truths.
+            prev = self._truth_prev
+            t0 = kf.t_s
+            start = prev.body_rates_rad_s.tolist() + prev.specific_force_m_s2.tolist()
+            for t_k, end in samples:
+                h = t_k - t0
+                if h > 0.0:
+                    r = self.imu.read_values(start, end, h)
+                    kf.predict(h, r[:3], r[3:])
+                t0, start = t_k, end
+            kf.t_s = truth.t_s
+            self._truth_prev = truth
+            return
         n_sub = max(1, math.ceil(dt * self.config.imu_rate_hz - 1e-6))
         if n_sub == 1:
             r = self.imu.read(truth, dt)

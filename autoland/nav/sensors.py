@@ -327,6 +327,14 @@ class Imu:
             out[i] = sc[i] * mean_true[i] + on[i] + b + sig[i] * n[6 + i]
         return out
 
+    def read_values(self, start: list[float], end: list[float], dt_s: float) -> list[float]:
+        """Readings over an interval from the six truth values (body rates [rad/s] ×3,
+        specific force [m/s²] ×3) at its start and end, as a list; the end values become the
+        start of the next :meth:`read`. The loop's path when it feeds every FDM step."""
+        self._last = end
+        return self._read([u + b * (w - u) for u, w, b in zip(start, end, self._w_end,
+                                                              strict=True)], dt_s)
+
     def read(self, truth: State, dt_s: float) -> list[float]:
         """Readings averaged over the interval (t − dt, t] ending at ``truth.t_s``, as a list
         (gyro [rad/s] ×3, accelerometer [m/s²] ×3): the loop's fast path of :meth:`sample`."""

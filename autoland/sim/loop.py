@@ -274,13 +274,14 @@ def _run(
     state = model.reset(scenario.start, wind)
     nav_options = dict(scenario.nav_options)
     if scenario.navigator not in ("truth", "noisy"):
-        # The IMU is emulated from the truth read every `divisor` FDM steps; JSBSim advances
-        # the attitude with each step's starting rate, so the rate that integrates to the
-        # attitude change weights the tick's end by (d − 1)/(2d) (0.25 for d = 2, fitted
-        # 0.250 on a closed-loop approach by the navigation tests' author).
-        d = scenario.controller_divisor
-        nav_options.setdefault("imu_gyro_end_weight", (d - 1) / (2 * d))
+        # The IMU reads the inertial truth of every FDM step (120 Hz). JSBSim advances the
+        # attitude with each step's starting rate, so over one step the rate that integrates
+        # to the attitude change is the start's: end weight (d − 1)/(2d) = 0 for d = 1 (for a
+        # truth read every d steps it is (d − 1)/(2d), fitted 0.250 for d = 2 on a closed-loop
+        # approach by the navigation tests' author).
+        nav_options.setdefault("imu_gyro_end_weight", 0.0)
     nav = make_navigator(scenario.navigator, rngs["nav"], **nav_options)
+    feed_inertial = nav.feed_inertial if nav.wants_inertial else None
     vision = None
     if scenario.navigator.startswith("vision"):
         from autoland.sim.vision import VisionPipeline
@@ -378,6 +379,8 @@ def _run(
                 gust_rates = g[3:6] if g.shape[0] >= 6 else None
                 model.set_gust(gust, gust_rates)
             model.step()
+            if feed_inertial is not None:
+                feed_inertial(model.time_s, model.inertial_values())
             # Before touchdown, contacts are watched every FDM step near the ground (which
             # gear touched first is decided within 8 ms); the full state is read only when
             # something touches. After touchdown the controller rate is enough.
