@@ -25,6 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.special import ndtr
 
 from autoland.frames import CameraPose, image_yz_to_pixel, pixel_to_image_yz, project_points
+from autoland.sensor._kernels import project_lens
 
 FloatArray = NDArray[np.float64]
 
@@ -160,18 +161,31 @@ class Camera:
 
     def camera_matrix(self) -> FloatArray:
         """OpenCV intrinsic matrix K [px]; principal point at the sensor centre."""
+        return self._matrix.copy()
+
+    @cached_property
+    def _matrix(self) -> FloatArray:
+        """K, computed once (read-only; :meth:`camera_matrix` hands out copies)."""
         f = self.focal_length_px
-        return np.array(
+        k = np.array(
             [
                 [f, 0.0, (self.width_px - 1) / 2.0],
                 [0.0, f, (self.height_px - 1) / 2.0],
                 [0.0, 0.0, 1.0],
             ]
         )
+        k.flags.writeable = False
+        return k
+
+    @cached_property
+    def _dist(self) -> FloatArray:
+        d = np.asarray(self.distortion, dtype=float)
+        d.flags.writeable = False
+        return d
 
     def dist_coeffs(self) -> FloatArray:
         """OpenCV distortion vector (k1, k2, p1, p2, k3) [-]."""
-        return np.asarray(self.distortion, dtype=float)
+        return self._dist.copy()
 
     @property
     def fov_deg(self) -> tuple[float, float]:
@@ -189,7 +203,7 @@ class Camera:
         k1, k2, p1, p2, k3 = self.distortion
         if not any(self.distortion):
             return uv.copy()
-        k = self.camera_matrix()
+        k = self._matrix
         yz = pixel_to_image_yz(uv, k)
         x, y = yz[..., 1], -yz[..., 0]
         r2 = x * x + y * y
@@ -205,10 +219,10 @@ class Camera:
             return uv.copy()
         import cv2
 
-        k = self.camera_matrix()
+        k = self._matrix
         flat = uv.reshape(-1, 1, 2)
         out = cv2.undistortPoints(
-            flat, k, self.dist_coeffs(), P=k,
+            flat, k, self._dist, P=k,
             criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 20, 1e-9),
         )
         return out.reshape(uv.shape)
@@ -226,26 +240,36 @@ class Camera:
             Ideal pinhole pixel coordinates [px].
         in_front : ndarray (n,) of bool
         """
-        uv_ideal, in_front = project_points(points_m, pose, self.camera_matrix())
-        return self.distort(uv_ideal), uv_ideal, in_front
+        p = np.atleast_2d(np.asarray(points_m, dtype=float))
+        c = pose.camera_from_runway
+        if p.ndim != 2 or p.shape[1] != 3 or np.shape(c) != (3, 3):
+            uv_ideal, in_front = project_points(points_m, pose, self._matrix)
+            return self.distort(uv_ideal), uv_ideal, in_front
+        return project_lens(np.ascontiguousarray(p), np.asarray(pose.position_m, dtype=float),
+                            np.ascontiguousarray(c, dtype=float), self._matrix, self._dist,
+                            self._distorted)
+
+    @cached_property
+    def _distorted(self) -> bool:
+        return bool(any(self.distortion))
 
     def in_image(self, uv_px: ArrayLike, margin_px: float = 0.0) -> NDArray[np.bool_]:
-        """True where pixel coordinates lie on the sensor (widened by ``margin_px``)."""
+        """True where pixel coordinates lie on the sensor (widened by ``margin_px``); False
+        for NaN."""
         uv = np.asarray(uv_px, dtype=float)
-        with np.errstate(invalid="ignore"):
-            return (
-                (uv[..., 0] >= -0.5 - margin_px)
-                & (uv[..., 0] <= self.width_px - 0.5 + margin_px)
-                & (uv[..., 1] >= -0.5 - margin_px)
-                & (uv[..., 1] <= self.height_px - 0.5 + margin_px)
-            )
+        u, v = uv[..., 0], uv[..., 1]
+        lo = -0.5 - margin_px
+        return ((u >= lo) & (u <= self.width_px - 0.5 + margin_px)
+                & (v >= lo) & (v <= self.height_px - 0.5 + margin_px))
 
     def pixel_rays(self, uv_px: ArrayLike) -> FloatArray:
         """Unit line-of-sight vectors (camera frame X', Y', Z') of pixel positions (n, 2)."""
         uv = np.asarray(uv_px, dtype=float).reshape(-1, 2)
-        yz = pixel_to_image_yz(self.undistort(uv), self.camera_matrix())
-        rays = np.column_stack([np.ones(len(uv)), yz[:, 0], yz[:, 1]])
-        return rays / np.linalg.norm(rays, axis=1, keepdims=True)
+        yz = pixel_to_image_yz(self.undistort(uv), self._matrix)
+        rays = np.empty((len(uv), 3))
+        rays[:, 0] = 1.0
+        rays[:, 1:] = yz
+        return rays / np.sqrt(np.einsum("ij,ij->i", rays, rays))[:, None]
 
     # -- radiometry -------------------------------------------------------------------------
     @property

@@ -14,29 +14,36 @@ exactly (Poisson); the rest of the frame, whose mean is smooth and where read no
 least comparable, is drawn from the Gaussian of the same mean and variance μ + σ_read² (exact
 to the first two moments; the difference from Poisson+Gaussian is in the skewness,
 ∝ μ^−½). Gaussian variates come from the Box–Muller transform of the generator's uniforms,
-which is exact and about three times faster than ``Generator.standard_normal`` here.
+which is exact and about three times faster than ``Generator.standard_normal`` here; the
+uniforms are made from the generator's 64-bit words exactly as ``Generator.random(dtype=
+float32)`` makes them, two per word (half the cost of asking for them one by one).
+
+Speed: the per-pixel work (PSF integration, noise, ADC) runs in compiled kernels
+(:mod:`autoland.sensor._kernels`); per-camera constants are computed once. Every random
+number still comes from the Generator passed in, in a fixed order, so the same seed gives the
+same frame.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.special import ndtr
 
 from autoland.constellation import Constellation
 from autoland.frames import CameraPose
+from autoland.sensor import _kernels as kern
 from autoland.sensor.atmosphere import AtmosphereOptics
-from autoland.sensor.camera import Camera, pixel_integrated_gaussian
+from autoland.sensor.camera import Camera
 from autoland.sensor.illumination import Illumination
 from autoland.sensor.radiometry import (
     FWHM_PER_SIGMA,
     Emitter,
-    background_rate_e_s,
     electrons_per_joule,
 )
 from autoland.sensor.scene import AnalyticScene
@@ -181,30 +188,76 @@ class Frame:
         return (self.windows.astype(np.float32) - self.offset_dn) * self.gain_e_per_dn
 
 
-def _box_muller(rng: np.random.Generator, n: int) -> NDArray[np.float32]:
-    """n standard normal variates (float32) by the Box–Muller transform.
+# Bit generators whose raw output is a full 64-bit word (MT19937's is 32 bits).
+_RAW64 = frozenset({"PCG64", "PCG64DXSM", "Philox", "SFC64"})
+_LITTLE_ENDIAN = sys.byteorder == "little"  # the low 32 bits of a word come first
+_SMALL_NORMALS = 16384  # below this many, Box–Muller runs in the kernel (scalar libm)
+_NO_FLAGS = np.zeros(0, dtype=bool)
 
-    The radius uses float32 uniforms u (resolution 2⁻²⁴); the rare u < 2⁻¹⁰ are redrawn
-    in float64 from their exact conditional law (uniform on [0, 2⁻¹⁰)), so the tail reaches
-    beyond 8σ instead of stopping at 5.8σ.
+
+def _uniform_pairs(rng: np.random.Generator, half: int, out=None):
+    """Box–Muller uniforms u1 ∈ (0, 1], u2 ∈ [0, 1) (float32, ``half`` each) from ``rng``.
+
+    The sequence is that of ``rng.random(half, float32)`` twice (u1 = 1 − the first); the
+    rare u1 < 2⁻¹⁰ are redrawn in float64 from their exact conditional law (uniform on
+    [0, 2⁻¹⁰)) and returned as log u1, so the tail reaches beyond 8σ instead of stopping at
+    5.8σ. ``out`` optionally gives the (u1, u2, index scratch) buffers to fill. Returns u1, u2,
+    the redrawn indices and their log u1 (float32).
     """
-    half = (n + 1) // 2
-    u1 = rng.random(half, dtype=np.float32)
-    u2 = rng.random(half, dtype=np.float32)
-    np.subtract(np.float32(1.0), u1, out=u1)  # (0, 1]
-    small = np.flatnonzero(u1 < np.float32(2.0**-10))
-    np.log(u1, out=u1)
+    if out is None:
+        u1 = np.empty(half, dtype=np.float32)
+        u2 = np.empty(half, dtype=np.float32)
+        scratch = None
+    else:
+        u1, u2, scratch = out
+    if _LITTLE_ENDIAN and type(rng.bit_generator).__name__ in _RAW64:
+        small = np.empty(half, dtype=np.int64) if scratch is None else scratch
+        raw32 = rng.bit_generator.random_raw(half).view(np.uint32)
+        ns = kern.uniforms_from_raw(raw32, half, u1, u2, small)
+        small = small[:ns]
+    else:
+        rng.random(half, dtype=np.float32, out=u1)
+        np.subtract(np.float32(1.0), u1, out=u1)  # (0, 1]
+        rng.random(half, dtype=np.float32, out=u2)
+        small = np.flatnonzero(u1 < np.float32(2.0**-10))
     if small.size:
         fine = 1.0 - rng.random(small.size)  # (0, 1]
-        u1[small] = np.log(fine * 2.0**-10)
+        small_log = np.log(fine * 2.0**-10).astype(np.float32)
+    else:
+        small_log = np.zeros(0, dtype=np.float32)
+    return u1, u2, small, small_log
+
+
+def _normal_pairs(rng: np.random.Generator, half: int, out=None):
+    """Box–Muller radius r = √(−2 ln u1) and (cos θ, sin θ), θ = 2π u2 (float32, vectorised).
+
+    The normals are r cos θ (the first ``half``) and r sin θ (the rest). ``out`` optionally
+    gives four scratch buffers (u1, u2, index scratch, cos) that the results are written into.
+    """
+    u1, u2, small, small_log = _uniform_pairs(rng, half, None if out is None else out[:3])
+    np.log(u1, out=u1)
+    if small.size:
+        u1[small] = small_log
     np.multiply(u1, np.float32(-2.0), out=u1)
     np.sqrt(u1, out=u1)
     np.multiply(u2, np.float32(2.0 * np.pi), out=u2)
+    cos_t = np.cos(u2) if out is None else np.cos(u2, out=out[3])
+    return u1, cos_t, np.sin(u2, out=u2)
+
+
+def _box_muller(rng: np.random.Generator, n: int) -> NDArray[np.float32]:
+    """n standard normal variates (float32) by the Box–Muller transform (see
+    :func:`_uniform_pairs` for the uniforms and the tail)."""
+    half = (n + 1) // 2
+    if n <= _SMALL_NORMALS:
+        u1, u2, small, small_log = _uniform_pairs(rng, half)
+        out = np.empty(n, dtype=np.float32)
+        kern.box_muller_small(u1, u2, small, small_log, n, out)
+        return out
+    r, c, s = _normal_pairs(rng, half)
     out = np.empty(2 * half, dtype=np.float32)
-    np.cos(u2, out=out[:half])
-    np.sin(u2, out=out[half:])
-    out[:half] *= u1
-    out[half:] *= u1
+    np.multiply(c, r, out=out[:half])
+    np.multiply(s, r, out=out[half:])
     return out[:n]
 
 
@@ -255,6 +308,7 @@ class Photomatrix:
         if power_w is not None:
             self.set_power(power_w)
         self._frame_index = 0
+        self._buffers: dict[str, np.ndarray] = {}  # scratch reused between frames
         npix = camera.width_px * camera.height_px
         frac = camera.hot_pixel_fraction
         n_hot = int(rng.binomial(npix, frac)) if frac else 0
@@ -293,38 +347,93 @@ class Photomatrix:
             em = self.emitters
             wl = np.array([e.wavelength_m for e in em])
             sig = {w: self._atmosphere.extinction_per_m(w) for w in set(wl.tolist())}
+            sigma_ext = np.array([sig[w] for w in wl])
+            gaussian = np.array([e.pattern == "gaussian" for e in em])
+            modulated = np.array([e.modulation_hz > 0 for e in em])
             self._arrays = dict(
-                pos=self.constellation.positions_m,
+                pos=np.ascontiguousarray(self.constellation.positions_m, dtype=float),
                 power=np.array([e.power_w for e in em]),
                 axis=np.array([e.axis for e in em]),
-                gaussian=np.array([e.pattern == "gaussian" for e in em]),
+                gaussian=gaussian,
+                any_gaussian=bool(gaussian.any()),
                 beam_sigma=np.array([np.radians(e.half_angle_deg) / np.sqrt(2 * np.log(2))
                                      for e in em]),
                 peak=np.array([e.peak_intensity_per_w for e in em]),
-                sigma_ext=np.array([sig[w] for w in wl]),
+                sigma_ext=sigma_ext,
+                opaque=np.isinf(sigma_ext),
+                any_opaque=bool(np.isinf(sigma_ext).any()),
                 epj=np.array([electrons_per_joule(self.camera, w) for w in wl]),
                 wl=wl,
                 sigma_bg=self._atmosphere.extinction_per_m(self.camera.filter_center_m),
                 spec_sigma=np.array([e.spectral_width_m for e in em]) / FWHM_PER_SIGMA,
-                modulated=np.array([e.modulation_hz > 0 for e in em]),
+                modulated=modulated,
+                any_modulated=bool(modulated.any()),
                 mod_hz=np.array([e.modulation_hz for e in em]),
             )
         return self._arrays
 
+    def _const(self) -> dict:
+        """Per-camera constants of the render path (recomputed if the camera is replaced)."""
+        cam = self.camera
+        c = getattr(self, "_consts", None)
+        if (c is not None and c["camera"] is cam and c["hot"] is self.hot_pixels_vu
+                and c["hot_factor"] is self.hot_pixel_factor):
+            return c
+        fw = float(cam.full_well_e)
+        self._consts = c = dict(
+            camera=cam,
+            hot=self.hot_pixels_vu,
+            hot_factor=self.hot_pixel_factor,
+            psf_sigma=cam.psf_sigma_px,
+            dark=cam.dark_current_at_temperature_e_s,
+            nea=cam.noise_equivalent_area_px,
+            noise_floor=cam.read_noise_e**2 + cam.gain_e_per_dn**2 / 12.0,
+            fw64=fw,
+            fw=np.float32(fw),
+            inv_g=np.float32(1.0 / cam.gain_e_per_dn),
+            offset=np.float32(cam.offset_dn),
+            adc_max=np.float32(cam.adc_max_dn),
+            read=np.float32(cam.read_noise_e),
+            read2=np.float32(cam.read_noise_e**2),
+            bg_factor=(cam.filter_equivalent_width_nm * cam.pixel_etendue_m2_sr
+                       * electrons_per_joule(cam, cam.filter_center_m)),
+            hot_v=np.ascontiguousarray(self.hot_pixels_vu[:, 0], dtype=np.int64),
+            hot_u=np.ascontiguousarray(self.hot_pixels_vu[:, 1], dtype=np.int64),
+            hot_gain=np.asarray(self.hot_pixel_factor, dtype=float) - 1.0,
+            filter=(float(cam.filter_center_m), float(cam.filter_effective_index),
+                    float(cam.filter_fwhm_m), float(cam.filter_peak_transmission),
+                    float(cam.collecting_area_m2), float(cam.width_px), float(cam.height_px)),
+        )
+        return c
+
+    def _scratch(self, name: str, shape: tuple, dtype) -> np.ndarray:
+        """A work buffer kept between frames (fresh large arrays cost page faults)."""
+        buf = self._buffers.get(name)
+        if buf is None or buf.shape != shape or buf.dtype != dtype:
+            buf = self._buffers[name] = np.empty(shape, dtype=dtype)
+        return buf
+
     # -- radiometric core -------------------------------------------------------------------
     def _noise_floor_e2(self) -> float:
-        cam = self.camera
-        return cam.read_noise_e**2 + cam.gain_e_per_dn**2 / 12.0
+        return self._const()["noise_floor"]
 
     def background_rate_at(self, pose: CameraPose, rays_camera: ArrayLike) -> FloatArray:
         """Scene background electron rate per pixel along camera-frame rays (n, 3) [e⁻/s]."""
         rays = np.asarray(rays_camera, dtype=float)
+        cos_f = rays[..., 0] / np.sqrt(np.einsum("...i,...i->...", rays, rays))
+        return self._background_rate(pose, rays, np.clip(cos_f, -1.0, 1.0) ** 4)
+
+    def _background_rate(self, pose: CameraPose, rays: FloatArray, cos4) -> FloatArray:
+        """Background rate along rays with their cos⁴ field fall-off given [e⁻/s].
+
+        Same as :func:`autoland.sensor.radiometry.background_rate_e_s` (radiance × filter
+        equivalent width × pixel étendue × cos⁴ θ × electrons per joule).
+        """
         dirs = rays @ pose.camera_from_runway
         radiance = self.scene.radiance(pose.position_m, dirs, self._atmosphere,
                                        self.illumination, self.camera.filter_center_m,
                                        self._emitter_arrays()["sigma_bg"])
-        cos_f = rays[..., 0] / np.linalg.norm(rays, axis=-1)
-        return background_rate_e_s(self.camera, radiance, np.arccos(np.clip(cos_f, -1, 1)))
+        return radiance * (self._const()["bg_factor"] * cos4)
 
     def beacon_signals(
         self,
@@ -349,47 +458,42 @@ class Photomatrix:
             Scene background rate at each beacon's pixel [e⁻/s], e.g. from a rendered image;
             by default from the analytic scene.
         """
+        return self._beacon_signals(pose, exposure_s, time_s, occluded, background_rate_e_s)[0]
+
+    def _beacon_signals(self, pose, exposure_s=None, time_s=0.0, occluded=None,
+                        background_rate_e_s=None, extra_rays=None):
+        """:meth:`beacon_signals`, and the background rate along ``extra_rays`` (k, 3) (unit
+        camera-frame rays) from the same scene evaluation."""
         cam = self.camera
+        const = self._const()
         t = cam.exposure_s if exposure_s is None else float(exposure_s)
         a = self._emitter_arrays()
         pos = a["pos"]
         uv, uv_ideal, in_front = cam.project(pos, pose)
-        rel = pos - pose.position_m
-        rng_m = np.sqrt(np.einsum("ij,ij->i", rel, rel))
-        pc = rel @ pose.camera_from_runway.T
-        cos_field = np.clip(pc[:, 0] / rng_m, -1.0, 1.0)
-        # Beam pattern toward the camera.
-        cos_beam = np.clip(-np.einsum("ij,ij->i", rel, a["axis"]) / rng_m, -1.0, 1.0)
-        theta = np.arccos(cos_beam)
-        per_w = np.where(a["gaussian"], a["peak"] * np.exp(-0.5 * (theta / a["beam_sigma"]) ** 2),
-                         np.maximum(cos_beam, 0.0) / np.pi)
-        intensity = a["power"] * per_w
-        # Filter pass fraction at the field angle (passband blue-shifts off axis).
-        sin2 = 1.0 - cos_field**2
-        centre = cam.filter_center_m * np.sqrt(1.0 - sin2 / cam.filter_effective_index**2)
-        half = cam.filter_fwhm_m / 2
-        band = cam.filter_peak_transmission * (
-            ndtr((centre + half - a["wl"]) / a["spec_sigma"])
-            - ndtr((centre - half - a["wl"]) / a["spec_sigma"])
-        )
-        with np.errstate(invalid="ignore"):
-            trans = np.where(np.isinf(a["sigma_ext"]), 0.0, np.exp(-a["sigma_ext"] * rng_m))
-        rate = (intensity * trans / rng_m**2 * cam.collecting_area_m2
-                * np.maximum(cos_field, 0.0) * band * a["epj"])
-        in_view = in_front & cam.in_image(np.nan_to_num(uv, nan=-1e9))
-        if occluded is not None:
-            in_view &= ~np.asarray(occluded, dtype=bool)
-        on = ~a["modulated"] | (((time_s * a["mod_hz"]) % 1.0) < 0.5)
-        signal = np.where(in_view & on, rate * t, 0.0)
+        occ = _NO_FLAGS if occluded is None else np.ascontiguousarray(occluded, dtype=bool)
+        (rng_m, intensity, band, trans, rate, in_view, on, signal, rays,
+         cos4) = kern.beacon_radiometry(
+            pos, np.asarray(pose.position_m, dtype=float),
+            np.ascontiguousarray(pose.camera_from_runway, dtype=float), uv, in_front, occ,
+            a["axis"], a["power"], a["gaussian"], a["peak"], a["beam_sigma"], a["wl"],
+            a["spec_sigma"], a["sigma_ext"], a["epj"], a["modulated"], a["mod_hz"],
+            const["filter"], t, float(time_s))
+        extra_bg = None
+        n = len(pos)
         if background_rate_e_s is None:
-            rays = np.where(in_front[:, None], pc / rng_m[:, None], np.array([1.0, 0.0, 0.0]))
-            bg_rate = self.background_rate_at(pose, rays)
+            if extra_rays is not None:
+                rays = np.concatenate([rays, extra_rays])
+                cos4 = np.concatenate([cos4, np.clip(extra_rays[:, 0], -1.0, 1.0) ** 4])
+            rates = self._background_rate(pose, rays, cos4)
+            bg_rate, extra_bg = rates[:n], rates[n:]
         else:
             bg_rate = np.asarray(background_rate_e_s, dtype=float)
-        bg = (bg_rate + cam.dark_current_at_temperature_e_s) * t
-        noise2 = cam.noise_equivalent_area_px * (bg + self._noise_floor_e2())
+            if extra_rays is not None:
+                extra_bg = self.background_rate_at(pose, extra_rays)
+        bg = (bg_rate + const["dark"]) * t
+        noise2 = const["nea"] * (bg + const["noise_floor"])
         snr = signal / np.sqrt(signal + noise2)
-        return BeaconSignals(
+        sig = BeaconSignals(
             ids=self.constellation.ids,
             uv_px=uv,
             uv_ideal_px=uv_ideal,
@@ -405,37 +509,45 @@ class Photomatrix:
             snr=snr,
             exposure_s=t,
         )
+        return sig, extra_bg
 
     def background_rate_map(self, pose: CameraPose) -> NDArray[np.float32]:
         """Full-sensor scene background rate [e⁻/s], from a coarse grid (8 px) interpolated."""
         cam = self.camera
-        rays = self._coarse_rays()
-        grid = self.background_rate_at(pose, rays).astype(np.float32)
+        rays, cos4 = self._coarse_rays()
+        grid = self._background_rate(pose, rays, cos4).astype(np.float32)
         return cv2.resize(grid, (cam.width_px, cam.height_px), interpolation=cv2.INTER_LINEAR)
 
-    def _coarse_rays(self) -> FloatArray:
-        if not hasattr(self, "_rays_cache"):
+    def _coarse_rays(self) -> tuple[FloatArray, FloatArray]:
+        """Unit rays of the coarse background grid (gh, gw, 3) and their cos⁴ field angle."""
+        cache = getattr(self, "_rays_cache", None)
+        if cache is None or cache[0] is not self.camera:
             cam = self.camera
             us = np.arange(cam.width_px // 8) * 8 + 3.5
             vs = np.arange(cam.height_px // 8) * 8 + 3.5
             uu, vv = np.meshgrid(us, vs)
             rays = cam.pixel_rays(np.column_stack([uu.ravel(), vv.ravel()]))
-            self._rays_cache = rays.reshape(len(vs), len(us), 3)
-        return self._rays_cache
+            rays = rays.reshape(len(vs), len(us), 3)
+            cache = (cam, rays, np.clip(rays[..., 0], -1.0, 1.0) ** 4)
+            self._rays_cache = cache
+        return cache[1], cache[2]
 
-    def auto_exposure(
+    def expected_exposure(
         self, pose: CameraPose, time_s: float = 0.0, background_fill: float = 0.5,
         peak_fill: float = 0.8,
     ) -> float:
-        """Exposure an ideal automatic exposure control would choose [s].
+        """Exposure an ideal automatic exposure control would choose, from the expected scene [s].
 
         The longest exposure, up to the camera's ``exposure_s``, that keeps the background
         around the beacons (the brightest of their pixels; the frame median when none is in
         view) below ``background_fill`` and the brightest beacon's peak pixel (source at a
         pixel centre) below ``peak_fill`` of the full well. The sky above the horizon may
-        saturate: no beacon is seen against it except at the last metres of the flare. This
-        reads the expected scene, an idealisation of a controller that meters the previous
-        frames.
+        saturate: no beacon is seen against it except at the last metres of the flare.
+
+        This reads the expected scene (no frame is taken): the idealisation of a converged
+        exposure loop, for studies over poses that are not flown (acquisition range, the
+        power law). A camera in the loop meters its frames instead:
+        :class:`autoland.sensor.exposure.AutoExposure`.
         """
         cam = self.camera
         dark = cam.dark_current_at_temperature_e_s
@@ -443,12 +555,21 @@ class Photomatrix:
         if np.any(sig.in_view):
             bg_max = float(np.max(sig.background_e[sig.in_view]))
         else:
-            bg_max = float(np.median(self.background_rate_at(pose, self._coarse_rays()))) + dark
+            bg_max = float(np.median(self._background_rate(pose, *self._coarse_rays()))) + dark
         t = min(cam.exposure_s, background_fill * cam.full_well_e / bg_max)
         peak = sig.signal_rate_e_s[sig.in_view] * cam.peak_fraction_best
         if peak.size:
             t = min(t, peak_fill * cam.full_well_e / (float(np.max(peak)) + bg_max))
         return float(np.clip(t, cam.min_exposure_s, cam.exposure_s))
+
+    def auto_exposure(
+        self, pose: CameraPose, time_s: float = 0.0, background_fill: float = 0.5,
+        peak_fill: float = 0.8,
+    ) -> float:
+        """:meth:`expected_exposure` under its former name (the power law, the acquisition
+        range and the analytic vision fidelity call it); the metering loop for frames in the
+        loop is :class:`autoland.sensor.exposure.AutoExposure`."""
+        return self.expected_exposure(pose, time_s, background_fill, peak_fill)
 
     # -- analytic rendering -----------------------------------------------------------------
     def render(
@@ -474,7 +595,8 @@ class Photomatrix:
             Half size of a tracking window [px].
         exposure_s : float, optional
             Integration time [s]; the camera's ``exposure_s`` by default (see
-            :meth:`auto_exposure`).
+            :class:`autoland.sensor.exposure.AutoExposure` for a metering loop and
+            :meth:`expected_exposure` for the ideal one).
         time_s : float, optional
             Exposure time stamp [s]; by default frame index / frame rate.
         background_rate_e_s : array (height, width), optional
@@ -483,6 +605,7 @@ class Photomatrix:
             Beacons hidden from the camera.
         """
         cam = self.camera
+        const = self._const()
         t = cam.exposure_s if exposure_s is None else float(exposure_s)
         if not t > 0:
             raise ValueError("exposure must be > 0 s")
@@ -498,14 +621,25 @@ class Photomatrix:
             if bg_full.shape != (height, width):
                 raise ValueError(f"background map must have shape {(height, width)}")
             truth_bg = self._sample_map(bg_full, self.constellation.positions_m, pose)
-        truth = self.beacon_signals(pose, t, time_s, occluded, truth_bg)
-        dark_e = np.float32(cam.dark_current_at_temperature_e_s * t)
+        dark_e = np.float32(const["dark"] * t)
+
+        origins = None
+        rays = None
+        if roi is not None:
+            centres = np.ascontiguousarray(np.atleast_2d(np.asarray(roi, dtype=float)))
+            size = 2 * int(roi_half_px) + 1
+            if size > min(height, width):
+                raise ValueError("tracking window larger than the sensor")
+            origins = kern.roi_origins(centres, int(roi_half_px), width, height)
+            if bg_full is None:
+                rays = cam.pixel_rays(origins + roi_half_px)
+        truth, window_rate = self._beacon_signals(pose, t, time_s, occluded, truth_bg, rays)
 
         # Light sources on the image: beacons that are on and in view, then distractors.
         sel = truth.signal_e > 0
         src_uv = truth.uv_px[sel]
         src_e = truth.signal_e[sel]
-        src_s = np.full(len(src_e), cam.psf_sigma_px)
+        src_s = np.full(len(src_e), const["psf_sigma"])
         d_uv = np.zeros((0, 2))
         if self.distractors:
             d_uv, d_e, d_sigma = self._distractor_signals(pose, t)
@@ -513,53 +647,40 @@ class Photomatrix:
             src_uv = np.concatenate([src_uv, d_uv[ok]])
             src_e = np.concatenate([src_e, d_e[ok]])
             src_s = np.concatenate([src_s, d_sigma[ok]])
+        hot_extra = (const["hot_gain"] * dark_e).astype(np.float32)
 
         if roi is None:
             origins = np.zeros((1, 2), dtype=np.int64)
             rate = bg_full if bg_full is not None else self.background_rate_map(pose)
-            mean = rate * np.float32(t)
-            mean += dark_e
-            mean = mean[None]
-            self._add_hot_pixels(mean, origins, dark_e)
-            background_mean = float(np.mean(mean))
-            patches = self._add_sources_full(mean, src_uv, src_e, src_s)
-            electrons = self._noise_gaussian(mean, patches)
+            mean = self._scratch("mean", (height, width), np.float32)
+            total = kern.full_mean(np.ascontiguousarray(rate), np.float32(t), dark_e, mean)
+            if hot_extra.size:
+                mean[const["hot_v"], const["hot_u"]] += hot_extra
+                total += float(hot_extra.sum(dtype=np.float64))
+            background_mean = total / mean.size
+            bounds = self._add_sources_full(mean, src_uv, src_e, src_s)
+            windows = self._noise_full(mean, bounds)[None]
         else:
-            centres = np.nan_to_num(np.atleast_2d(np.asarray(roi, dtype=float)), nan=-1e6)
-            size = 2 * int(roi_half_px) + 1
-            if size > min(height, width):
-                raise ValueError("tracking window larger than the sensor")
-            u0 = np.clip(np.rint(centres[:, 0]).astype(np.int64) - roi_half_px, 0, width - size)
-            v0 = np.clip(np.rint(centres[:, 1]).astype(np.int64) - roi_half_px, 0, height - size)
-            origins = np.column_stack([u0, v0])
+            k = len(origins)
             if bg_full is not None:
                 mean = np.stack([bg_full[v : v + size, u : u + size] for u, v in origins])
                 mean = mean * np.float32(t) + dark_e
             else:
-                rays = cam.pixel_rays(origins + roi_half_px)
-                level = (self.background_rate_at(pose, rays) * t + dark_e).astype(np.float32)
-                mean = np.repeat(level, size * size).reshape(len(origins), size, size)
-            self._add_hot_pixels(mean, origins, dark_e)
-            background_mean = float(np.mean(mean))
-            if len(src_e):
-                offs = np.arange(size, dtype=float)
-                # (k windows, n sources, size) pixel-integrated profiles on each window's grid
-                gx = pixel_integrated_gaussian(
-                    origins[:, None, 0:1] + offs, src_uv[None, :, 0:1], src_s[None, :, None])
-                gy = pixel_integrated_gaussian(
-                    origins[:, None, 1:2] + offs, src_uv[None, :, 1:2], src_s[None, :, None])
-                mean += np.einsum("j,kjr,kjc->krc", src_e, gy, gx).astype(np.float32)
-            z = _box_muller(self.rng, mean.size).reshape(mean.shape)
-            shot = np.minimum(self.rng.poisson(mean.astype(np.float64)), cam.full_well_e)
-            electrons = (shot + cam.read_noise_e * z).astype(np.float32)
-
-        np.minimum(electrons, np.float32(cam.full_well_e), out=electrons)
-        electrons *= np.float32(1.0 / cam.gain_e_per_dn)
-        electrons += np.float32(cam.offset_dn)
-        np.rint(electrons, out=electrons)
-        np.clip(electrons, 0, cam.adc_max_dn, out=electrons)
+                level = (window_rate * t + dark_e).astype(np.float32)
+                mean = np.empty((k, size, size), dtype=np.float32)
+                mean[:] = level[:, None, None]
+            mean64 = np.empty(mean.shape)
+            total = kern.roi_mean(origins, size, const["hot_v"], const["hot_u"], hot_extra,
+                                  np.ascontiguousarray(src_uv), src_e, src_s, mean, mean64)
+            background_mean = total / mean.size
+            z = _box_muller(self.rng, mean.size)
+            shot = self.rng.poisson(mean64)
+            windows = np.empty(mean.shape, dtype=np.uint16)
+            kern.shot_read_adc(shot.reshape(-1), z, const["read"], const["fw64"], const["fw"],
+                               const["inv_g"], const["offset"], const["adc_max"],
+                               windows.reshape(-1))
         return Frame(
-            windows=electrons.astype(np.uint16),
+            windows=windows,
             origins_px=origins,
             sensor_shape=(height, width),
             exposure_s=t,
@@ -574,58 +695,46 @@ class Photomatrix:
             distractor_uv_px=d_uv,
         )
 
-    def _add_hot_pixels(self, mean: NDArray, origins: NDArray, dark_e: float) -> None:
-        if not len(self.hot_pixels_vu):
-            return
-        h, w = mean.shape[1:]
-        hv, hu = self.hot_pixels_vu[:, 0:1], self.hot_pixels_vu[:, 1:2]
-        inside = ((hu >= origins[:, 0]) & (hu < origins[:, 0] + w)
-                  & (hv >= origins[:, 1]) & (hv < origins[:, 1] + h))
-        j, i = np.nonzero(inside)
-        if j.size:
-            extra = ((self.hot_pixel_factor[j] - 1.0) * dark_e).astype(np.float32)
-            np.add.at(mean, (i, hv[j, 0] - origins[i, 1], hu[j, 0] - origins[i, 0]), extra)
-
-    def _add_sources_full(self, mean, src_uv, src_e, src_s) -> list[tuple[slice, slice]]:
-        """Add pixel-integrated PSF patches to a full frame; return the patches' slices."""
-        patches: list[tuple[slice, slice]] = []
+    def _add_sources_full(self, mean, src_uv, src_e, src_s) -> NDArray[np.int64]:
+        """Add pixel-integrated PSF patches to a full frame; return their (b0, b1, a0, a1)."""
         if not len(src_e):
-            return patches
+            return np.zeros((0, 4), dtype=np.int64)
         cam = self.camera
-        h, w = mean.shape[1:]
         floor = 0.02 * max(cam.read_noise_e, 1.0)
         radius = src_s * np.sqrt(2.0 * np.log(np.maximum(src_e * 0.4 / floor, 2.0))) + 1.0
         r = int(min(np.ceil(np.max(radius)), 60))
-        offs = np.arange(-r, r + 1, dtype=float)
-        cu = np.rint(src_uv[:, 0])
-        cv = np.rint(src_uv[:, 1])
-        gx = pixel_integrated_gaussian(cu[:, None] + offs, src_uv[:, :1], src_s[:, None])
-        gy = pixel_integrated_gaussian(cv[:, None] + offs, src_uv[:, 1:], src_s[:, None])
-        for j in range(len(src_e)):
-            pu0, pv0 = int(cu[j]) - r, int(cv[j]) - r
-            a0, a1 = max(pu0, 0), min(pu0 + 2 * r + 1, w)
-            b0, b1 = max(pv0, 0), min(pv0 + 2 * r + 1, h)
-            if a0 >= a1 or b0 >= b1:
-                continue
-            patch = (src_e[j] * gy[j, b0 - pv0 : b1 - pv0, None]
-                     * gx[j, None, a0 - pu0 : a1 - pu0]).astype(np.float32)
-            mean[0, b0:b1, a0:a1] += patch
-            patches.append((slice(b0, b1), slice(a0, a1)))
-        return patches
+        bounds = np.empty((len(src_e), 4), dtype=np.int64)
+        kern.add_psf_patches(mean, np.rint(src_uv[:, 0]), np.rint(src_uv[:, 1]), r,
+                             np.ascontiguousarray(src_uv[:, 0]),
+                             np.ascontiguousarray(src_uv[:, 1]), np.asarray(src_s, float),
+                             np.asarray(src_e, float), bounds)
+        return bounds[bounds[:, 0] < bounds[:, 1]]
 
-    def _noise_gaussian(self, mean: NDArray, patches) -> NDArray[np.float32]:
-        """Shot + read noise: Gaussian of matched variance, exact Poisson in source patches."""
-        cam = self.camera
-        z = _box_muller(self.rng, mean.size).reshape(mean.shape)
-        electrons = mean + np.float32(cam.read_noise_e**2)
-        np.sqrt(electrons, out=electrons)
-        electrons *= z
-        electrons += mean
-        for rows, cols in patches:  # overlapping patches are redrawn whole: still exact
-            mu = mean[0, rows, cols].astype(np.float64)
-            electrons[0, rows, cols] = (np.minimum(self.rng.poisson(mu), cam.full_well_e)
-                                        + cam.read_noise_e * z[0, rows, cols])
-        return electrons
+    def _noise_full(self, mean: NDArray, bounds: NDArray) -> NDArray[np.uint16]:
+        """Shot + read noise and the ADC of a full frame: Gaussian of matched variance, exact
+        Poisson in the source patches (overlapping patches are redrawn whole: still exact)."""
+        const = self._const()
+        h, w = mean.shape
+        half = (mean.size + 1) // 2
+        bufs = (self._scratch("u1", (half,), np.float32), self._scratch("u2", (half,), np.float32),
+                self._scratch("small", (half,), np.int64),
+                self._scratch("cos", (half,), np.float32))
+        r, c, s = _normal_pairs(self.rng, half, bufs)
+        out = np.empty((h, w), dtype=np.uint16)
+        kern.gaussian_noise_adc(mean, r, c, s, const["read2"], const["fw"], const["inv_g"],
+                                const["offset"], const["adc_max"], out)
+        cols = np.arange(w, dtype=np.int64)
+        for b0, b1, a0, a1 in bounds:
+            mu = mean[b0:b1, a0:a1].astype(np.float64)
+            shot = self.rng.poisson(mu)
+            idx = ((np.arange(b0, b1, dtype=np.int64) * w)[:, None] + cols[a0:a1]).reshape(-1)
+            z = kern.pair_normals(r, c, s, idx)
+            patch = np.empty(shot.shape, dtype=np.uint16)
+            kern.shot_read_adc(shot.reshape(-1), z, const["read"], const["fw64"], const["fw"],
+                               const["inv_g"], const["offset"], const["adc_max"],
+                               patch.reshape(-1))
+            out[b0:b1, a0:a1] = patch
+        return out
 
     def _distractor_signals(self, pose: CameraPose, t: float):
         cam = self.camera

@@ -30,6 +30,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import ndtr
 
+from autoland.sensor._kernels import gauss_fit
+
 FloatArray = NDArray[np.float64]
 CENTROID_METHODS = ("cog", "parabola", "gauss")
 _SQRT_2PI = np.sqrt(2.0 * np.pi)
@@ -155,85 +157,30 @@ def centroid_gauss(
         ``u``, ``v`` [px], ``amplitude`` (total source charge) [e⁻], ``background`` [e⁻/px],
         ``ok`` (bool: converged to finite values inside the window), ``sigma_u``,
         ``sigma_v`` (formal standard errors [px]).
+
+    Notes
+    -----
+    The windows are fitted together by a compiled kernel
+    (:func:`autoland.sensor._kernels.gauss_fit`): every window takes the same number of
+    steps, until none moves by more than ``tolerance_px``. Each step solves the 4×4 normal
+    equations (scaled to unit diagonal, ridge 10⁻⁹) by Gaussian elimination; a window whose
+    step is not finite is marked not ``ok``.
     """
-    d = np.asarray(windows, dtype=float)
+    d = np.ascontiguousarray(windows, dtype=float)
     n, m, _ = d.shape
-    u0 = np.asarray(u0, dtype=float)
-    v0 = np.asarray(v0, dtype=float)
-    wts = 1.0 / np.broadcast_to(np.asarray(variance, dtype=float), d.shape)
-    if valid is not None:
-        wts = np.where(valid, wts, 0.0)
-    idx = np.arange(m, dtype=float)
+    u0 = np.ascontiguousarray(np.broadcast_to(np.asarray(u0, dtype=float), (n,)))
+    v0 = np.ascontiguousarray(np.broadcast_to(np.asarray(v0, dtype=float), (n,)))
+    var = np.ascontiguousarray(np.broadcast_to(np.asarray(variance, dtype=float), d.shape))
+    ok_px = (np.ones(d.shape, dtype=bool) if valid is None
+             else np.ascontiguousarray(np.broadcast_to(np.asarray(valid, dtype=bool), d.shape)))
     if init_uv is None:
-        u = u0 + (m - 1) / 2.0
-        v = v0 + (m - 1) / 2.0
+        iu = u0 + (m - 1) / 2.0
+        iv = v0 + (m - 1) / 2.0
     else:
-        init = np.asarray(init_uv, dtype=float)
-        u, v = init[:, 0].copy(), init[:, 1].copy()
-    xs = u0[:, None] + idx
-    ys = v0[:, None] + idx
-    # Linear start for A and B at the initial centre.
-    ok = np.ones(n, dtype=bool)
-    # Linear least squares for (A, B) with the centre held at the start.
-    gx, dgx = _profiles(xs, u, sigma_px)
-    gy, dgy = _profiles(ys, v, sigma_px)
-    shape = gy[:, :, None] * gx[:, None, :]
-    s11 = np.einsum("nij,nij->n", wts, shape * shape)
-    s12 = np.einsum("nij,nij->n", wts, shape)
-    s22 = wts.sum(axis=(1, 2))
-    t1 = np.einsum("nij,nij->n", wts, shape * d)
-    t2 = np.einsum("nij,nij->n", wts, d)
-    det = s11 * s22 - s12 * s12
-    with np.errstate(invalid="ignore", divide="ignore"):
-        amp = (t1 * s22 - t2 * s12) / det
-        bg = (s11 * t2 - s12 * t1) / det
-    ok &= np.isfinite(amp) & np.isfinite(bg)
-    amp = np.where(ok, amp, 0.0)
-    bg = np.where(ok, bg, 0.0)
-    jac = np.empty((n, 4, m, m))
-    hess = np.zeros((n, 4, 4))
-    ridge = 1e-9 * np.eye(4)
-    for it in range(iterations + 1):
-        if it:
-            gx, dgx = _profiles(xs, u, sigma_px)
-            gy, dgy = _profiles(ys, v, sigma_px)
-            shape = gy[:, :, None] * gx[:, None, :]
-        jac[:, 0] = amp[:, None, None] * gy[:, :, None] * dgx[:, None, :]
-        jac[:, 1] = amp[:, None, None] * dgy[:, :, None] * gx[:, None, :]
-        jac[:, 2] = shape
-        jac[:, 3] = 1.0
-        jf = jac.reshape(n, 4, m * m)
-        jw = jf * wts.reshape(n, 1, m * m)
-        hess = jw @ jf.transpose(0, 2, 1)
-        if it == iterations:
-            break
-        resid = d - (amp[:, None, None] * shape + bg[:, None, None])
-        grad = (jw @ resid.reshape(n, m * m, 1))[..., 0]
-        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            scale = np.sqrt(np.abs(np.einsum("nii->ni", hess))) + 1e-150
-            hs = hess / (scale[:, :, None] * scale[:, None, :]) + ridge
-            hs[~np.all(np.isfinite(hs), axis=(1, 2))] = np.eye(4)
-            step = np.linalg.solve(hs, (grad / scale)[..., None])[..., 0] / scale
-        bad = ~np.all(np.isfinite(step), axis=1)
-        step[bad] = 0.0
-        ok &= ~bad
-        np.minimum(np.maximum(step[:, :2], -1.0), 1.0, out=step[:, :2])
-        u = u + step[:, 0]
-        v = v + step[:, 1]
-        amp = amp + step[:, 2]
-        bg = bg + step[:, 3]
-        if np.max(np.abs(step[:, :2])) < tolerance_px:
-            break
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        scale = np.sqrt(np.abs(np.einsum("nii->ni", hess))) + 1e-150
-        hs = hess / (scale[:, :, None] * scale[:, None, :]) + ridge
-        hs[~np.all(np.isfinite(hs), axis=(1, 2))] = np.eye(4)
-        cov = np.linalg.inv(hs) / (scale[:, :, None] * scale[:, None, :])
-    inside = (u >= u0 - 0.5) & (u <= u0 + m - 0.5) & (v >= v0 - 0.5) & (v <= v0 + m - 0.5)
-    ok &= np.isfinite(u) & np.isfinite(v) & inside & (amp > 0)
-    with np.errstate(invalid="ignore"):
-        su = np.sqrt(np.abs(cov[:, 0, 0]))
-        sv = np.sqrt(np.abs(cov[:, 1, 1]))
+        init = np.asarray(init_uv, dtype=float).reshape(n, 2)
+        iu, iv = init[:, 0].copy(), init[:, 1].copy()
+    u, v, amp, bg, ok, su, sv = gauss_fit(d, var, ok_px, u0, v0, iu, iv, float(sigma_px),
+                                          int(iterations), float(tolerance_px))
     return {"u": u, "v": v, "amplitude": amp, "background": bg, "ok": ok,
             "sigma_u": su, "sigma_v": sv}
 

@@ -20,6 +20,13 @@ Steps, for each window of a :class:`autoland.sensor.photomatrix.Frame`:
    when tracking, constellation geometry over the approach corridor when acquiring.
 8. A fix needs ``min_beacons`` identified beacons, not all saturated; otherwise the result
    carries no fix and the reason. Nothing here raises on an empty or saturated frame.
+
+Speed: steps 3–6 and the acquisition geometry run in compiled kernels
+(:mod:`autoland.sensor._kernels`) that read the frame's uint16 windows directly (no float
+copies of the frame); the grey opening is OpenCV's. The per-pixel arithmetic is the float32
+arithmetic of the NumPy code they replaced, so the same frame gives the same blobs; ties
+between equally bright local maxima within 2 px now go to the earlier pixel (NumPy's sort left
+that order unspecified). A Detector keeps work buffers between frames: use one per thread.
 """
 
 from __future__ import annotations
@@ -29,17 +36,15 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 from autoland.constellation import Constellation
 from autoland.frames import image_yz_to_pixel
+from autoland.sensor import _kernels as kern
 from autoland.sensor.camera import Camera, pixel_integrated_gaussian
 from autoland.sensor.photomatrix import Frame
 from autoland.vision.centroid import (
     CENTROID_METHODS,
     centroid_cog,
-    centroid_gauss,
     centroid_parabola,
 )
 from autoland.vision.identify import (
@@ -192,37 +197,22 @@ class Detections:
         return [i for i, f in zip(self.ids, self.found, strict=True) if f]
 
 
-def _label_sparse(win: NDArray, row: NDArray, col: NDArray, h: int, w: int) -> NDArray:
-    """8-connected labels of a sparse, sorted set of pixels (window, row, column)."""
-    n = len(win)
-    if n == 0:
-        return np.zeros(0, dtype=np.int64)
-    w1 = w + 1
-    lin = (win.astype(np.int64) * (h + 1) + row) * w1 + col  # padded: no wrap-around links
-    src, dst = [], []
-    for off in (1, w1 - 1, w1, w1 + 1):
-        pos = np.searchsorted(lin, lin + off)
-        pos_c = np.minimum(pos, n - 1)
-        hit = (pos < n) & (lin[pos_c] == lin + off)
-        src.append(np.flatnonzero(hit))
-        dst.append(pos_c[hit])
-    src_a = np.concatenate(src)
-    dst_a = np.concatenate(dst)
-    if not len(src_a):
-        return np.arange(n, dtype=np.int64)
-    if n > 4000:
-        graph = coo_matrix((np.ones(len(src_a)), (src_a, dst_a)), shape=(n, n))
-        return connected_components(graph, directed=False)[1].astype(np.int64)
-    # Min-label propagation with pointer jumping (few iterations for compact blobs).
-    labels = np.arange(n, dtype=np.int64)
-    while True:
-        new = labels.copy()
-        np.minimum.at(new, src_a, labels[dst_a])
-        np.minimum.at(new, dst_a, labels[src_a])
-        new = new[new]
-        if np.array_equal(new, labels):
-            return labels
-        labels = new
+_REASONS = ("", "too large: glint or extended light", "elongated",
+            "extended: no point-like peak", "hot pixel: no PSF spread",
+            "centroid failed or inconsistent with the peak")
+_MAX_ABOVE = 200_000  # pixels above threshold looked at, at most
+_NO_LEVEL = np.zeros(1, dtype=np.uint16)
+_NO_TABLE = np.zeros(1, dtype=np.float32)
+
+
+def _median(x: NDArray[np.float32]) -> np.float32:
+    """np.median of a float32 vector (the same value: the mean of the two middle elements in
+    float32 for an even count), by a sort, which is several times faster here."""
+    s = np.sort(x)
+    n = s.size
+    if n % 2:
+        return s[n // 2]
+    return np.float32(s[n // 2 - 1] + s[n // 2]) / 2
 
 
 class Detector:
@@ -269,6 +259,7 @@ class Detector:
             sharp.append(1.0 - ring / img.max())
         self._sharpness = float(min(sharp))
         self._k = camera.camera_matrix()
+        self._psf_sigma = float(s)
         self._kernel = np.ones((self.config.opening_px, self.config.opening_px), np.uint8)
 
     @property
@@ -373,12 +364,14 @@ class Detector:
         return self.matcher.match(rays, flux, project, focal_px=cam.focal_length_px,
                                   image_size_px=(cam.width_px, cam.height_px))
 
-    def _prepare(self, frame: Frame, reference: Frame | None):
-        """Data, background level and noise of the windows, all in DN (float32).
+    def _prepare(self, frame: Frame, reference: Frame | None) -> dict:
+        """Background level and noise model of the windows, and the pixels above threshold.
 
-        Returns data (k, h, w), level (k, h, w), the noise-model constants (a, b) with
-        σ²_DN = max(a (level − offset) + b, b), the measured bias β and noise scale s (in σ
-        units) and whether the frame is a difference.
+        The noise model is σ²_DN = max(a (level − offset) + b, b); β (the level's bias) and s
+        (the noise scale), in σ units, are measured on a sample of pixels of large windows.
+        Tracking windows get per-window tables (level = the border-ring median, background,
+        threshold, noise); large windows keep their integer grey-opening level per pixel and
+        the kernels evaluate the same float32 expressions per pixel as the NumPy maps did.
         """
         cfg = self.config
         g = frame.gain_e_per_dn
@@ -389,33 +382,69 @@ class Detector:
         if diff and (reference.windows.shape != frame.windows.shape
                      or not np.array_equal(reference.origins_px, frame.origins_px)):
             raise ValueError("reference frame must have the same windows as the frame")
-        base = reference.windows if diff else frame.windows
-        big = h * w >= 64 * 64
-        if big:
-            level = np.stack([cv2.morphologyEx(base[i], cv2.MORPH_OPEN, self._kernel)
-                              for i in range(k)]).astype(np.float32)
-        else:
-            ring = np.concatenate([base[:, 0, :], base[:, -1, :], base[:, 1:-1, 0],
-                                   base[:, 1:-1, -1]], axis=1)
-            level = np.repeat(np.median(ring, axis=1).astype(np.float32), h * w).reshape(k, h, w)
-        data = frame.windows.astype(np.float32)
+        win = np.ascontiguousarray(frame.windows, dtype=np.uint16)
+        ref = np.ascontiguousarray(reference.windows, dtype=np.uint16) if diff else win
+        base = ref if diff else win
         if diff:
-            data -= reference.windows.astype(np.float32)
-            data += level
             a_var, b_var = 2 * a_var, 2 * b_var
-        # Bias of the level and the noise scale from a sample of pixels, in σ units (full
-        # frames; a ring median is unbiased and small windows are dominated by the source).
+        a32, b32 = np.float32(a_var), np.float32(b_var)
+        off32 = np.float32(frame.offset_dn)
+        big = h * w >= 64 * 64
         beta, scale = 0.0, 1.0
         if big:
+            level = self._scratch("level", (k, h, w), np.uint16)
+            for i in range(k):
+                cv2.morphologyEx(base[i], cv2.MORPH_OPEN, self._kernel, dst=level[i])
+            # Bias of the level and the noise scale from a sample of pixels, in σ units (full
+            # frames; a ring median is unbiased and small windows are dominated by the source).
             idx = self._sample_index(k * h * w)
-            d_s = data.reshape(-1)[idx]
-            l_s = level.reshape(-1)[idx]
+            l_s = level.reshape(-1)[idx].astype(np.float32)
+            d_s = win.reshape(-1)[idx].astype(np.float32)
+            if diff:
+                d_s -= ref.reshape(-1)[idx].astype(np.float32)
+                d_s += l_s
             sig_s = np.sqrt(np.maximum(a_var * (l_s - frame.offset_dn) + b_var, b_var))
             z = ((d_s - l_s) / sig_s)[base.reshape(-1)[idx] < frame.adc_max_dn]
             if z.size > 50:
-                beta = float(np.median(z))
-                scale = float(min(max(np.median(np.abs(z - beta)) * 1.4826, 1.0), 10.0))
-        return data, level, a_var, b_var, beta, scale, diff, cfg
+                beta = float(_median(z))
+                scale = float(min(max(_median(np.abs(z - beta)) * 1.4826, 1.0), 10.0))
+            lev = bgdn = sig_e = _NO_TABLE
+        else:
+            ring = np.concatenate([base[:, 0, :], base[:, -1, :], base[:, 1:-1, 0],
+                                   base[:, 1:-1, -1]], axis=1)
+            ring.sort(axis=1)
+            m = ring.shape[1]  # even: 2 (h + w) − 4
+            lev = ((ring[:, m // 2 - 1].astype(float) + ring[:, m // 2]) / 2.0).astype(
+                np.float32)
+            level = _NO_LEVEL
+            # Per-window tables in float32, in the order of operations of the per-pixel maps.
+            sig_dn = (lev - off32) * a32
+            sig_dn += b32
+            np.maximum(sig_dn, b32, out=sig_dn)
+            np.sqrt(sig_dn, out=sig_dn)
+            thr = sig_dn * np.float32(beta + cfg.k_sigma * scale)
+            thr += lev
+            bgdn = lev + np.float32(beta) * sig_dn
+            sig_e = sig_dn * np.float32(scale) * np.float32(g)
+        model = np.array([frame.offset_dn, a_var, b_var, beta, scale], dtype=np.float32)
+        bg = (win.reshape(-1), ref.reshape(-1), diff, level.reshape(-1), not big, h * w, lev,
+              bgdn, sig_e, model, np.float32(g))
+        if big:
+            flat = kern.threshold_full(win.reshape(-1), ref.reshape(-1), diff, level.reshape(-1),
+                                       model, np.float32(beta + cfg.k_sigma * scale),
+                                       _MAX_ABOVE, self._scratch("mask", (k * h * w,), np.uint8))
+        else:
+            flat = kern.threshold_windows(win.reshape(-1), ref.reshape(-1), diff, lev, thr,
+                                          h * w, _MAX_ABOVE)
+        return dict(bg=bg, flat=flat, shape=(k, h, w))
+
+    def _scratch(self, name: str, shape: tuple, dtype) -> np.ndarray:
+        """A work buffer kept between frames (fresh large arrays cost page faults)."""
+        bufs = self.__dict__.setdefault("_buffers", {})
+        buf = bufs.get(name)
+        if buf is None or buf.shape != shape or buf.dtype != dtype:
+            buf = bufs[name] = np.empty(shape, dtype=dtype)
+        return buf
 
     def _sample_index(self, n: int) -> NDArray[np.int64]:
         cache = getattr(self, "_sample_cache", None)
@@ -428,216 +457,83 @@ class Detector:
     def _blobs(self, frame: Frame, reference: Frame | None) -> tuple[list[Blob], FloatArray]:
         cfg = self.config
         cam = self.camera
-        g = frame.gain_e_per_dn
-        data, level, a_var, b_var, beta, scale, diff, _ = self._prepare(frame, reference)
-        k, h, w = data.shape
-        off = np.float32(frame.offset_dn)
-        sat_dn = frame.adc_max_dn - max(1, int(np.ceil(2 * frame.read_noise_e / g)))
-        # Threshold map: level + (β + k s) σ(level), computed in place.
-        thr = level - off
-        thr *= np.float32(a_var)
-        thr += np.float32(b_var)
-        np.maximum(thr, np.float32(b_var), out=thr)
-        np.sqrt(thr, out=thr)
-        thr *= np.float32(beta + cfg.k_sigma * scale)
-        thr += level
-        above = data > thr
-        flat = np.flatnonzero(above)
-        if flat.size > 200_000:
-            flat = flat[:200_000]
+        p = self._prepare(frame, reference)
+        flat = p["flat"]
         if not flat.size:
             return [], np.zeros((0, 2))
-        win, row, col = np.unravel_index(flat, (k, h, w))
-        labels = _label_sparse(win, row, col, h, w)
-        dflat = data.reshape(-1)
-        lflat = level.reshape(-1)
-
-        def sigma_e(lv):  # local noise [e⁻] for background level lv [DN]
-            var = np.maximum(a_var * (lv - frame.offset_dn) + b_var, b_var)
-            return np.sqrt(var) * scale * g
-
-        def bg_dn(lv):
-            return lv + beta * np.sqrt(np.maximum(a_var * (lv - frame.offset_dn) + b_var, b_var))
-
-        values = (dflat[flat] - bg_dn(lflat[flat])) * g
-        sat_base = (reference.windows if diff else frame.windows).reshape(-1)
-        sat_pix = (frame.windows.reshape(-1)[flat] >= sat_dn) | (sat_base[flat] >= sat_dn)
-        order = np.lexsort((values, labels))
-        lab_sorted = labels[order]
-        starts = np.flatnonzero(np.r_[True, lab_sorted[1:] != lab_sorted[:-1]])
-        ends = np.r_[starts[1:], len(order)]
-        peak_idx = order[ends - 1]
-        area = ends - starts
-        nsat = np.add.reduceat(sat_pix[order].astype(np.int64), starts)
-        lab_of = np.repeat(np.arange(len(starts)), area)
-        if nsat.any():  # weighted moments: centre and elongation of saturated components
-            wv = np.maximum(values[order], 0.0).astype(np.float64)
-            r_o = row[order].astype(float)
-            c_o = col[order].astype(float)
-            sw = np.add.reduceat(wv, starts) + 1e-12
-            mr = np.add.reduceat(wv * r_o, starts) / sw
-            mc = np.add.reduceat(wv * c_o, starts) / sw
-            dr = r_o - mr[lab_of]
-            dc = c_o - mc[lab_of]
-            srr = np.add.reduceat(wv * dr * dr, starts) / sw + 1 / 12
-            scc = np.add.reduceat(wv * dc * dc, starts) / sw + 1 / 12
-            src_ = np.add.reduceat(wv * dr * dc, starts) / sw
-            tr = srr + scc
-            disc = np.sqrt(np.maximum((srr - scc) ** 2 / 4 + src_**2, 0))
-            elong = np.sqrt((tr / 2 + disc) / np.maximum(tr / 2 - disc, 1e-12))
+        k, h, w = p["shape"]
+        g = frame.gain_e_per_dn
+        sat_dn = frame.adc_max_dn - max(1, int(np.ceil(2 * frame.read_noise_e / g)))
+        ints, flags, reals = kern.analyse_blobs(flat, h, w, p["bg"], sat_dn,
+                                                np.float32(0.5 * self._sharpness),
+                                                np.float32(0.5 * self._neighbour_ratio),
+                                                cfg.max_blob_area_px, cfg.max_elongation,
+                                                cfg.hot_pixel_test)
+        pw, pr, pc, area, nsat = ints[:, 0], ints[:, 1], ints[:, 2], ints[:, 4], ints[:, 5]
+        peak_e = reals[:, 0].astype(np.float32)  # float32 values, carried in float64
+        peak_sigma = reals[:, 1].astype(np.float32)
+        if cfg.method == "gauss":
+            u, v, flux, code = kern.measure_candidates(
+                ints, flags, reals, self.half, np.ascontiguousarray(frame.origins_px,
+                                                                    dtype=np.int64),
+                h, w, p["bg"], sat_dn, self._psf_sigma, cam.peak_fraction_worst)
         else:
-            mr = row[peak_idx].astype(float)
-            mc = col[peak_idx].astype(float)
-            elong = np.ones(len(starts))
-        n_comp = len(starts)
-        comp_sat = nsat > 0
-        comp_of_pix = np.empty(len(flat), dtype=np.int64)
-        comp_of_pix[order] = lab_of
-
-        def gather(pw_, pr_, pc_, dr_, dc_):
-            rr_ = pr_[:, None] + dr_
-            cc_ = pc_[:, None] + dc_
-            ins = (rr_ >= 0) & (rr_ < h) & (cc_ >= 0) & (cc_ < w)
-            lin_ = (pw_[:, None] * h + np.minimum(np.maximum(rr_, 0), h - 1)) * w + np.minimum(
-                np.maximum(cc_, 0), w - 1)
-            return np.where(ins, (dflat[lin_] - bg_dn(lflat[lin_])) * g, -np.inf), ins
-
-        # Point-source candidates: sharp local maxima of unsaturated components (a bright
-        # structure such as the runway's far end may merge with a beacon into one component),
-        # one candidate at the moment centre of each saturated component.
-        nb_r = np.array([-1, -1, -1, 0, 0, 1, 1, 1])
-        nb_c = np.array([-1, 0, 1, -1, 1, -1, 0, 1])
-        unsat_pix = ~comp_sat[comp_of_pix]
-        if np.all(area == 1):
-            is_max = unsat_pix
-        else:
-            nbv, _ = gather(win, row, col, nb_r, nb_c)
-            is_max = unsat_pix & (values >= nbv.max(axis=1))
-        mx = np.flatnonzero(is_max)
-        if mx.size > 1 and mx.size <= 3000:  # suppress weaker maxima within 2 px
-            mx = mx[np.argsort(-values[mx])]
-            dwin = win[mx][:, None] == win[mx][None, :]
-            cheb = np.maximum(np.abs(row[mx][:, None] - row[mx][None, :]),
-                              np.abs(col[mx][:, None] - col[mx][None, :]))
-            close = dwin & (cheb <= 2) & np.tri(len(mx), k=-1, dtype=bool)
-            mx = mx[~close.any(axis=1)]
-        ring_r = np.array([-2] * 5 + [2] * 5 + [-1, 0, 1] * 2)
-        ring_c = np.array(list(range(-2, 3)) * 2 + [-2] * 3 + [2] * 3)
-        if mx.size:
-            ringv, ring_in = gather(win[mx], row[mx], col[mx], ring_r, ring_c)
-            ring_mean = np.where(ring_in, ringv, 0).sum(axis=1) / np.maximum(ring_in.sum(1), 1)
-            sharp = (values[mx] - ring_mean) >= 0.5 * self._sharpness * values[mx]
-        else:
-            sharp = np.zeros(0, dtype=bool)
-        sat_comps = np.flatnonzero(comp_sat)
-        # Candidate arrays: window, row, column of the peak, component, saturated flag.
-        c_comp = np.concatenate([comp_of_pix[mx], sat_comps])
-        pw = np.concatenate([win[mx], win[peak_idx[sat_comps]]])
-        pr = np.concatenate([row[mx], row[peak_idx[sat_comps]]])
-        pc = np.concatenate([col[mx], col[peak_idx[sat_comps]]])
-        c_sat = np.concatenate([np.zeros(mx.size, bool), np.ones(sat_comps.size, bool)])
-        c_sharp = np.concatenate([sharp, np.ones(sat_comps.size, bool)])
-        # Components with no candidate at all are reported once, as extended lights.
-        orphan = np.setdiff1d(np.arange(n_comp), c_comp)
-        c_comp = np.concatenate([c_comp, orphan])
-        pw = np.concatenate([pw, win[peak_idx[orphan]]])
-        pr = np.concatenate([pr, row[peak_idx[orphan]]])
-        pc = np.concatenate([pc, col[peak_idx[orphan]]])
-        c_sat = np.concatenate([c_sat, np.zeros(orphan.size, bool)])
-        c_sharp = np.concatenate([c_sharp, np.zeros(orphan.size, bool)])
-        lin_pk = (pw * h + pr) * w + pc
-        peak_e = (dflat[lin_pk] - bg_dn(lflat[lin_pk])) * g
-        peak_sigma = sigma_e(lflat[lin_pk])
-        # Hot-pixel test: the largest 4-neighbour must show the PSF's spread.
-        nb4, _ = gather(pw, pr, pc, np.array([0, 0, 1, -1]), np.array([1, -1, 0, 0]))
-        # Decide for the nearer hypothesis: a real source gives its brightest 4-neighbour at
-        # least r₀ × peak (r₀ at a pixel-centred phase), a hot pixel gives it nothing.
-        hot = ~c_sat & (nb4.max(axis=1) < 0.5 * self._neighbour_ratio * peak_e)
-        area_c = area[c_comp]
-        reasons = np.full(len(pw), "", dtype=object)
-        reasons[c_sat & (area_c > cfg.max_blob_area_px)] = "too large: glint or extended light"
-        reasons[(reasons == "") & c_sat & (area_c >= 6) & (elong[c_comp] > cfg.max_elongation)] = (
-            "elongated")
-        reasons[(reasons == "") & ~c_sharp] = "extended: no point-like peak"
-        if cfg.hot_pixel_test:
-            reasons[(reasons == "") & hot] = "hot pixel: no PSF spread"
-        mr = np.where(c_sat, mr[c_comp], pr)
-        mc = np.where(c_sat, mc[c_comp], pc)
-        nsat = nsat[c_comp]
-        area = area_c
-        cand = np.flatnonzero(reasons == "")
-        u = np.full(len(pw), np.nan)
-        v = np.full(len(pw), np.nan)
-        flux = np.full(len(pw), np.nan)
-        if cand.size:
-            # Centroid windows gathered from the data.
-            half = self.half
-            extra = int(min(np.ceil(np.sqrt(area[cand][nsat[cand] > 0].max()) / 2), 6)) if nsat[
-                cand].any() else 0
-            r = half + extra
-            sat_c = nsat[cand] > 0
-            cr = np.where(sat_c, np.rint(mr[cand]), pr[cand]).astype(np.int64)
-            cc = np.where(sat_c, np.rint(mc[cand]), pc[cand]).astype(np.int64)
-            offs = np.arange(-r, r + 1)
-            rows = cr[:, None] + offs
-            cols = cc[:, None] + offs
-            inside = ((rows[:, :, None] >= 0) & (rows[:, :, None] < h)
-                      & (cols[:, None, :] >= 0) & (cols[:, None, :] < w))
-            lin = ((pw[cand][:, None, None] * h
-                    + np.minimum(np.maximum(rows, 0), h - 1)[:, :, None]) * w
-                   + np.minimum(np.maximum(cols, 0), w - 1)[:, None, :])
-            lv = lflat[lin]
-            win_e = ((dflat[lin] - bg_dn(lv)) * g).astype(np.float64)
-            win_var = (sigma_e(lv).astype(np.float64)) ** 2
-            valid = inside & (frame.windows.reshape(-1)[lin] < sat_dn) & (sat_base[lin] < sat_dn)
-            org = frame.origins_px[pw[cand]]
-            u0 = (cc - r + org[:, 0]).astype(float)
-            v0 = (cr - r + org[:, 1]).astype(float)
-            # Start the fit from the centre of gravity of the 3×3 core (within ~0.1 px).
-            core = np.maximum(win_e[:, r - 1:r + 2, r - 1:r + 2], 0.0)
-            tot = core.sum(axis=(1, 2)) + 1e-12
-            du = (core.sum(axis=1) @ np.array([-1.0, 0.0, 1.0])) / tot
-            dv = (core.sum(axis=2) @ np.array([-1.0, 0.0, 1.0])) / tot
-            init = np.column_stack([u0 + r + np.where(sat_c, mc[cand] - cc, du),
-                                    v0 + r + np.where(sat_c, mr[cand] - cr, dv)])
-            cu, cv_, fl, ok = self._centroids(win_e, win_var, valid, inside, u0, v0, init, sat_c)
-            # An unsaturated point source cannot hold more than peak / (worst peak fraction).
-            ok &= sat_c | (fl <= 2.0 * peak_e[cand] / cam.peak_fraction_worst
-                           + 10.0 * peak_sigma[cand])
-            u[cand], v[cand], flux[cand] = cu, cv_, fl
-            reasons[cand[~ok]] = "centroid failed or inconsistent with the peak"
+            u, v, flux, code = self._measure(frame, p, ints, flags, reals, sat_dn)
         nea = cam.noise_equivalent_area_px
-        with np.errstate(invalid="ignore", divide="ignore"):
-            snr = flux / np.sqrt(np.maximum(flux, 0) + nea * peak_sigma**2)
-            psnr = peak_e / peak_sigma
+        # σ > 0 always (read noise): no division by zero; NaN fluxes give NaN quietly.
+        snr = flux / np.sqrt(np.maximum(flux, 0) + nea * peak_sigma**2)
+        psnr = peak_e / peak_sigma
         origins = frame.origins_px
-        pu_full = pc + origins[pw, 0]
-        pv_full = pr + origins[pw, 1]
         blobs = [
-            Blob(u_px=float(u[i]), v_px=float(v[i]), peak_u_px=int(pu_full[i]),
-                 peak_v_px=int(pv_full[i]), peak_e=float(peak_e[i]), flux_e=float(flux[i]),
-                 area_px=int(area[i]), n_saturated=int(nsat[i]), snr=float(snr[i]),
-                 peak_snr=float(psnr[i]), rejected=str(reasons[i]))
-            for i in range(len(pw))
+            Blob(u_px=a, v_px=b, peak_u_px=c, peak_v_px=d, peak_e=e, flux_e=f, area_px=g_,
+                 n_saturated=h_, snr=i, peak_snr=j, rejected=_REASONS[k_])
+            for a, b, c, d, e, f, g_, h_, i, j, k_ in zip(
+                u.tolist(), v.tolist(), (pc + origins[pw, 0]).tolist(),
+                (pr + origins[pw, 1]).tolist(), peak_e.tolist(), flux.tolist(), area.tolist(),
+                nsat.tolist(), snr.tolist(), psnr.tolist(), code.tolist(), strict=True)
         ]
         return blobs, np.column_stack([u, v])
 
+    def _measure(self, frame, p, ints, flags, reals, sat_dn):
+        """Step 6 with the centre-of-gravity or log-parabola estimator (see
+        :func:`autoland.sensor._kernels.measure_candidates` for the Gaussian fit)."""
+        cam = self.camera
+        k, h, w = p["shape"]
+        code = ints[:, 6].copy()
+        pw, pr, pc, area, nsat = ints[:, 0], ints[:, 1], ints[:, 2], ints[:, 4], ints[:, 5]
+        peak_e = reals[:, 0].astype(np.float32)
+        peak_sigma = reals[:, 1].astype(np.float32)
+        mr, mc = reals[:, 3], reals[:, 4]
+        cand = np.flatnonzero(code == 0)
+        u = np.full(len(pw), np.nan)
+        v = np.full(len(pw), np.nan)
+        flux = np.full(len(pw), np.nan)
+        if not cand.size:
+            return u, v, flux, code
+        sat_c = nsat[cand] > 0
+        extra = (int(min(np.ceil(np.sqrt(area[cand][sat_c].max()) / 2), 6)) if sat_c.any()
+                 else 0)
+        r = self.half + extra
+        cr = np.where(sat_c, np.rint(mr[cand]), pr[cand]).astype(np.int64)
+        cc = np.where(sat_c, np.rint(mc[cand]), pc[cand]).astype(np.int64)
+        win_e, win_var, valid, inside = kern.centroid_windows(pw[cand], cr, cc, r, h, w,
+                                                              p["bg"], sat_dn)
+        org = frame.origins_px[pw[cand]]
+        u0 = (cc - r + org[:, 0]).astype(float)
+        v0 = (cr - r + org[:, 1]).astype(float)
+        cu, cv_, fl, ok = self._centroids(win_e, win_var, valid, inside, u0, v0, None, sat_c)
+        # An unsaturated point source cannot hold more than peak / (worst peak fraction).
+        ok &= sat_c | (fl <= 2.0 * peak_e[cand] / cam.peak_fraction_worst
+                       + 10.0 * peak_sigma[cand])
+        u[cand], v[cand], flux[cand] = cu, cv_, fl
+        code[cand[~ok]] = 5
+        return u, v, flux, code
+
     def _centroids(self, data, var, valid, inside, u0, v0, init, saturated):
-        """Sub-pixel centres of candidate windows; returns u, v, flux, ok (sensor px)."""
-        method = self.config.method
-        if method == "gauss":
-            fit = centroid_gauss(data, u0, v0, self.camera.psf_sigma_px, var, valid,
-                                 init_uv=init)
-            u, v, flux, ok = fit["u"], fit["v"], fit["amplitude"], fit["ok"]
-            if not ok.all():  # fall back to the centre of gravity where the fit failed
-                gu, gv, gf = centroid_cog(data, u0, v0, inside)
-                u = np.where(ok, u, gu)
-                v = np.where(ok, v, gv)
-                flux = np.where(ok, flux, gf)
-                ok = np.isfinite(u) & np.isfinite(v)
-            return u, v, flux, ok
+        """Sub-pixel centres of candidate windows by the centre of gravity or the log-parabola;
+        returns u, v, flux, ok (sensor px)."""
         gu, gv, gf = centroid_cog(data, u0, v0, inside)
-        if method == "parabola":
+        if self.config.method == "parabola":
             pu, pv = centroid_parabola(data, u0, v0)
             use = np.isfinite(pu) & np.isfinite(pv) & ~saturated
             gu = np.where(use, pu, gu)

@@ -32,9 +32,11 @@ from scipy.optimize import linear_sum_assignment
 from scipy.spatial import cKDTree
 
 from autoland.constellation import Constellation
+from autoland.sensor import _kernels as kern
 from autoland.sensor.radiometry import Emitter
 
 FloatArray = NDArray[np.float64]
+_UP = np.array([0.0, 1.0, 0.0])
 
 
 @dataclass(frozen=True)
@@ -77,6 +79,24 @@ class ApproachCorridor:
     near_margin_m: float = 120.0
 
 
+def _norm(x: FloatArray) -> FloatArray:
+    """Euclidean norm over the last axis, kept (as ``np.linalg.norm(x, axis=-1,
+    keepdims=True)`` computes it)."""
+    return np.sqrt(np.add.reduce(x * x, axis=-1, keepdims=True))
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """a × b over the last axis (the products and differences of ``np.cross``, without its
+    generic machinery)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
+
+
 def _tangent(rays: FloatArray, up: FloatArray) -> tuple[NDArray[np.complex128], FloatArray]:
     """Gnomonic coordinates of rays (..., k, 3) about their mean, with 'up' fixing the axes.
 
@@ -84,14 +104,18 @@ def _tangent(rays: FloatArray, up: FloatArray) -> tuple[NDArray[np.complex128], 
     (mean, right, up).
     """
     m = rays.sum(axis=-2)
-    m = m / np.linalg.norm(m, axis=-1, keepdims=True)
-    right = np.cross(m, up)
-    right = right / np.linalg.norm(right, axis=-1, keepdims=True)
-    upv = np.cross(right, m)
+    m = m / _norm(m)
+    right = _cross(m, up)
+    right = right / _norm(right)
+    upv = _cross(right, m)
     dot_m = np.einsum("...kj,...j->...k", rays, m)
     x = np.einsum("...kj,...j->...k", rays, right) / dot_m
     y = np.einsum("...kj,...j->...k", rays, upv) / dot_m
-    return x + 1j * y, np.stack([m, right, upv], axis=-2)
+    frames = np.empty(m.shape[:-1] + (3, 3))
+    frames[..., 0, :] = m
+    frames[..., 1, :] = right
+    frames[..., 2, :] = upv
+    return x + 1j * y, frames
 
 
 def _descriptor(z: NDArray[np.complex128]) -> tuple[FloatArray, FloatArray]:
@@ -174,11 +198,20 @@ class ConstellationMatcher:
     ) -> None:
         self.constellation = constellation
         self.corridor = corridor or ApproachCorridor()
-        self.positions = constellation.positions_m
+        self.positions = np.ascontiguousarray(constellation.positions_m, dtype=float)
         n = len(self.positions)
         if n < 3:
             raise ValueError("acquisition needs at least three beacons")
         self.emitters = [Emitter.from_beacon(b) for b in constellation.beacons]
+        # The emitters' beam patterns as arrays (Emitter.intensity_per_w, vectorised).
+        self._power = np.array([e.power_w for e in self.emitters])
+        self._axis = np.array([e.axis for e in self.emitters])
+        self._gaussian = np.array([e.pattern != "lambertian" for e in self.emitters])
+        self._peak = np.array([e.peak_intensity_per_w for e in self.emitters])
+        self._beam_s = np.array([np.radians(e.half_angle_deg) / np.sqrt(2.0 * np.log(2.0))
+                                 for e in self.emitters])
+        self._perms: dict[int, NDArray[np.int64]] = {}
+        self._pairs: dict[int, tuple[NDArray[np.int64], NDArray[np.int64]]] = {}
         # Basis triples: those that stay in view longest (largest mean X) first, then those
         # with the widest triangle seen from the nominal approach.
         triples = list(combinations(range(n), 3))
@@ -248,43 +281,23 @@ class ConstellationMatcher:
         )
 
     def _describe(self, cams: FloatArray, basis) -> tuple[FloatArray, FloatArray, NDArray]:
-        """Descriptor (H, 3), base angle (H,) and basis-frame coordinates of all beacons."""
-        rel = self.positions[None, :, :] - cams[:, None, :]
-        rays = rel / np.linalg.norm(rel, axis=-1, keepdims=True)
-        zb, frames = _tangent(rays[:, list(basis), :], np.array([0.0, 1.0, 0.0]))
-        feat, angle = _descriptor(zb)
-        dot_m = np.einsum("hkj,hj->hk", rays, frames[:, 0])
-        z_all = (np.einsum("hkj,hj->hk", rays, frames[:, 1])
-                 + 1j * np.einsum("hkj,hj->hk", rays, frames[:, 2])) / dot_m
-        return feat, angle, np.where(dot_m > 0, z_all, np.nan)
+        """Descriptor (H, 3), base angle (H,) and basis-frame coordinates of all beacons (NaN
+        for those behind), from camera positions (H, 3) (compiled:
+        :func:`autoland.sensor._kernels.describe_cameras`)."""
+        return kern.describe_cameras(np.ascontiguousarray(cams, dtype=float), self.positions,
+                                     np.asarray(basis, dtype=np.int64))
 
     def _refine(self, cams: FloatArray, target: FloatArray, basis, iterations: int = 4):
-        """Newton on the camera position so that its descriptor equals ``target`` (H, 3)."""
-        c = cams.copy()
-        nh = len(c)
-        centroid = self.positions[list(basis)].mean(axis=0)
-        eye = np.eye(3)
-        for _ in range(iterations):
-            dist = np.linalg.norm(c - centroid, axis=1)
-            h = 1e-4 * dist
-            probe = np.concatenate([c] + [c + h[:, None] * eye[k] for k in range(3)])
-            f, _, _ = self._describe(probe, basis)
-            f0 = f[:nh]
-            jac = np.stack([(f[(k + 1) * nh:(k + 2) * nh] - f0) / h[:, None] for k in range(3)],
-                           axis=-1)
-            r = target - f0
-            ok = np.all(np.isfinite(jac), axis=(1, 2)) & np.all(np.isfinite(r), axis=1)
-            ok &= np.abs(np.linalg.det(np.where(ok[:, None, None], jac, eye))) > 1e-300
-            jac[~ok] = eye
-            step = np.linalg.solve(jac, np.where(ok[:, None], r, 0.0)[..., None])[..., 0]
-            norm = np.linalg.norm(step, axis=1)
-            step *= np.minimum(1.0, 0.3 * dist / np.maximum(norm, 1e-300))[:, None]
-            c = c + step
-            c[:, 1] = np.maximum(c[:, 1], 0.05)
-            if np.max(norm / dist) < 1e-7:
-                break
-        f, angle, z_all = self._describe(c, basis)
-        return c, f, angle, z_all
+        """Newton on the camera position so that its descriptor equals ``target`` (H, 3).
+
+        Finite-difference Jacobian (step 10⁻⁴ of the distance to the basis centroid), steps
+        limited to 0.3 of that distance, the height kept ≥ 0.05 m, until no hypothesis moves
+        by more than 10⁻⁷ of its distance (compiled:
+        :func:`autoland.sensor._kernels.refine_cameras`).
+        """
+        return kern.refine_cameras(np.ascontiguousarray(cams, dtype=float),
+                                   np.ascontiguousarray(target, dtype=float), self.positions,
+                                   np.asarray(basis, dtype=np.int64), int(iterations))
 
     def _in_corridor(self, cams: FloatArray, basis) -> NDArray[np.bool_]:
         c = self.corridor
@@ -365,10 +378,10 @@ class ConstellationMatcher:
         empty = np.full(n, -1, dtype=np.int64)
         if m < 3:
             return MatchResult(empty, reason=f"{m} blob(s): at least 3 needed to acquire")
-        perms = np.array(list(permutations(range(m), 3)), dtype=np.int64)
-        up = np.array([0.0, 1.0, 0.0])
-        zc, frames = _tangent(rays[perms], up)
-        feat, angle = _descriptor(zc)
+        perms = self._perms.get(m)
+        if perms is None:
+            perms = self._perms[m] = np.array(list(permutations(range(m), 3)), dtype=np.int64)
+        zc, frames, feat, angle = kern.tangent_triples(np.ascontiguousarray(rays), perms)
         base_px = np.exp(feat[:, 2]) * focal_px
         noise = 3.0 * np.sqrt(2.0) * centroid_sigma_px / base_px
         log_f = np.log(flux)
@@ -425,13 +438,12 @@ class ConstellationMatcher:
                     found_o = np.array([assign[j] >= 0 for j in others])
                     missed = int(np.sum(on_sensor & ~found_o))
                 found = assign >= 0
-                rng_j = np.linalg.norm(self.positions[found] - cams[h], axis=1)
-                inten = np.array([self.emitters[j].power_w * self.emitters[j].intensity_per_w(
-                    (cams[h] - self.positions[j]) / r)[0] for j, r in
-                    zip(np.flatnonzero(found), rng_j, strict=True)])
+                rel = cams[h] - self.positions[found]
+                rng_j = _norm(rel)[:, 0]
+                inten = self._intensity(found, rel / rng_j[:, None])
                 lb = np.log(np.maximum(inten, 1e-30) / rng_j**2)
                 lf = log_f[assign[found]]
-                iu, ju = np.triu_indices(len(lf), 1)
+                iu, ju = self._pair_indices(len(lf))
                 delta = (lf[iu] - lf[ju]) - (lb[iu] - lb[ju])
                 sigma_ext = np.minimum(max_extinction_per_m, max_optical_depth
                                        / np.minimum(rng_j[iu], rng_j[ju]))
@@ -456,6 +468,24 @@ class ConstellationMatcher:
         return MatchResult(np.array(best_key, dtype=np.int64), ambiguous=ambiguous,
                            score=best_cost,
                            reason="ambiguous identification" if ambiguous else "")
+
+    def _intensity(self, beacons: NDArray[np.bool_], directions: FloatArray) -> FloatArray:
+        """Radiant intensity [W/sr] of the selected beacons toward unit directions (k, 3)."""
+        cos_t = np.clip(np.add.reduce(directions * self._axis[beacons], axis=1), -1.0, 1.0)
+        lamb = np.maximum(cos_t, 0.0) / np.pi
+        gauss = self._gaussian[beacons]
+        if gauss.any():
+            theta = np.arccos(cos_t)
+            lamb = np.where(gauss, self._peak[beacons]
+                            * np.exp(-0.5 * (theta / self._beam_s[beacons]) ** 2), lamb)
+        return self._power[beacons] * lamb
+
+    def _pair_indices(self, k: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """``np.triu_indices(k, 1)``, cached."""
+        pairs = self._pairs.get(k)
+        if pairs is None:
+            pairs = self._pairs[k] = np.triu_indices(k, 1)
+        return pairs
 
     def _prior(self, cams: FloatArray) -> FloatArray:
         """Preference for the nominal glide path: squared height and lateral deviations over
