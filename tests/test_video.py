@@ -161,7 +161,8 @@ def test_swir_panel_shows_the_beacons_above_the_background(run_result, panel):
     # 800 m out in 10 km visibility by day every beacon is far above its noise (integrated
     # SNR in the hundreds), so the display's detail layer is at full scale on it: 0.4 of the
     # range, 102 grey levels, above the local scene. Asserted: 50 levels (half the detail
-    # layer) above both the panel median and the median of a ring 3-6 panel px around it.
+    # layer) above the median of a ring 3-6 panel px around it (the local scene; the panel's
+    # global median depends on how much sky the camera sees, not on the beacon).
     with ApproachVideo(run_result, SCENARIO, panel_width_px=panel, visible=False) as v:
         f = v.render_frame(0.3)
     assert f.beacon_in_view.all()
@@ -175,7 +176,7 @@ def test_swir_panel_shows_the_beacons_above_the_background(run_result, panel):
         r = np.hypot(uu - u, vv - v)
         ring = np.median(sw[(r >= 3) & (r <= 6)])
         peak = sw[iv - 1 : iv + 2, iu - 1 : iu + 2].max()
-        assert peak > max(np.median(sw), ring) + 50, (peak, ring, np.median(sw))
+        assert peak > ring + 50, (peak, ring)
 
 
 def test_detected_centroids_are_marked_when_the_run_recorded_detections(run_result, video):

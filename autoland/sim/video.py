@@ -496,7 +496,7 @@ class ApproachVideo:
         occluded = None
         if any(a <= t_s < b for a, b in self.scenario.vision.obscured_s):
             occluded = np.ones(len(self.constellation), dtype=bool)  # the run's cloud patch
-        exposure = pm.auto_exposure(pose)  # as the run's pixel path meters it
+        exposure = pm.expected_exposure(pose)  # the scene's own; the display does not meter
         frame = pm.render(pose, exposure_s=exposure, time_s=t_s, occluded=occluded)
         v = swir_display(frame.electrons()[0], cam.read_noise_e)
         pw, ph = self.panel_size

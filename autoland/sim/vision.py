@@ -127,6 +127,7 @@ class VisionPipeline:
     ):
         from autoland.sensor import AtmosphereOptics, Illumination, Photomatrix, PowerLaw
         from autoland.sensor.camera import camera_preset
+        from autoland.sensor.exposure import AutoExposure
         from autoland.vision import Detector
 
         self.config = config
@@ -152,6 +153,9 @@ class VisionPipeline:
         elif config.power != "fixed":
             raise ValueError(f"beacon power {config.power!r}: expected fixed, auto or watts")
         self.detector = Detector(self.constellation, self.camera)
+        # The pixel path meters its own frames (the camera's AE loop); the analytic path has
+        # no frame to meter and takes the exposure the expected scene calls for.
+        self.exposure_control = AutoExposure(self.camera)
         self.vision_rng = vision_rng
         self.period_s = 1.0 / config.rate_hz
         self.next_frame_s = 0.0
@@ -167,7 +171,7 @@ class VisionPipeline:
         t = truth.t_s
         mode = "tracking" if predicted_px is not None else "acquisition"
         if self.frames % 10 == 1 or self._exposure is None:  # exposure control at 2.5 Hz
-            self._exposure = self.photomatrix.auto_exposure(pose)
+            self._exposure = self.photomatrix.expected_exposure(pose)
         sig = self.photomatrix.beacon_signals(pose, self._exposure, t, None, None)
         found = sig.in_view & (sig.snr >= self.config.analytic_snr)
         n_found = int(found.sum())
@@ -283,11 +287,14 @@ class VisionPipeline:
         roi = None
         if predicted_px is not None:
             roi = predicted_px[np.all(np.isfinite(predicted_px), axis=1)]
-        # Exposure from the expected scene (the sensor's auto-exposure; a metering loop over
-        # past frames is the sensor module's to add).
-        exposure = self.photomatrix.auto_exposure(pose)
-        frame = self.photomatrix.render(pose, roi=roi, time_s=t, exposure_s=exposure)
+        # Exposure metered on the previous frames; the first is seeded from the expected scene
+        # (starting at the longest exposure loses the first frames by day).
+        ae = self.exposure_control
+        if ae.last is None:
+            ae.exposure_s = self.photomatrix.expected_exposure(pose, peak_fill=ae.target_fill)
+        frame = self.photomatrix.render(pose, roi=roi, time_s=t, exposure_s=ae.exposure_s)
         det = self.detector.detect(frame, predicted_px=predicted_px)
+        ae.update(frame, det)
         mode = "tracking" if predicted_px is not None else "acquisition"
         found = det.found
         n_found = int(found.sum())
