@@ -193,3 +193,18 @@ def test_reading_a_column_only_some_parts_have(tmp_path):
     store.write([{"run": 1, "a": 2.0, "b": 5.0}], "d")
     t = store.read(columns=["b"]).to_pydict()
     assert t == {"run": [0, 1], "b": [None, 5.0]}
+
+
+def test_run_cli_keeps_series_at_the_asked_rate(tmp_path):
+    """`autoland run --series-hz` reaches the runner (it once stopped at the CLI)."""
+    import pyarrow.parquet as pq
+
+    path = _write(tmp_path, runs=1, name="cliseries")
+    with pytest.raises(SystemExit) as exc:
+        main(["run", str(path), "--workers", "1", "--out", str(tmp_path / "o"), "--no-report",
+              "--series-hz", "2"])
+    assert exc.value.code == 0
+    files = sorted((tmp_path / "o" / "series").glob("run-*.parquet"))
+    assert len(files) == 2
+    dt = np.diff(pq.read_table(files[0]).column("t_s").to_numpy())
+    assert np.allclose(dt, 0.5, atol=0.02)  # 2 Hz from the 60 Hz controller rate

@@ -83,6 +83,7 @@ def run_cmd(
             scheduler=scheduler,
             batch_size=batch_size,
             progress=default_progress,
+            series_hz=series_hz,
         )
     except StoreError as exc:
         raise click.UsageError(str(exc)) from None
