@@ -24,6 +24,7 @@ _SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "report": ("autoland.campaign.cli", "report_cmd"),
     "turbulence": ("autoland.turbulence.cli", "cli"),
     "pose": ("autoland.pose.cli", "cli"),
+    "layout": ("autoland.layout.cli", "cli"),
     "sensor": ("autoland.sensor.cli", "cli"),
 }
 

@@ -1,0 +1,85 @@
+"""`autoland layout evaluate / compare / optimize` through the top-level CLI, small budgets."""
+
+import json
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from autoland.cli import cli, main
+
+ROOT = Path(__file__).resolve().parents[1]
+FAST = ["--points", "8", "--corridor", "none"]
+
+
+def test_evaluate_writes_summary_table_and_plots(tmp_path):
+    out = tmp_path / "eval"
+    res = CliRunner().invoke(cli, ["layout", "evaluate", "paper-3", "--visibility", "2000",
+                                   *FAST, "--no-coverage", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["constellation"] == "paper-3" and summary["visibility_m"] == 2000.0
+    assert set(summary["bounds_at_gates"]) == {"100 m", "30 m", "15 m", "touchdown"}
+    assert summary["flags"] == {"collinear": False, "p3p_critical": False,
+                                "ill_conditioned": False, "blind": False, "merging": False}
+    table = (out / "gates.md").read_text()
+    assert "| 100 m |" in table and "σ ΔY [m]" in table
+    for name in ("bounds.csv", "bounds.png", "layout.png"):
+        assert (out / name).stat().st_size > 0
+    assert "| touchdown |" in res.output
+
+
+def test_evaluate_relative_path_for_drogue_tags(tmp_path):
+    res = CliRunner().invoke(cli, [
+        "layout", "evaluate", "drogue-8", "--path",
+        str(ROOT / "layout-paths" / "drogue-contact.toml"), "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["frame"] == "drogue" and "contact" in summary["bounds_at_gates"]
+
+
+def test_compare_side_by_side(tmp_path):
+    res = CliRunner().invoke(cli, ["layout", "compare", "paper-3", "runway-5",
+                                   "--visibility", "3000", *FAST, "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    md = (tmp_path / "compare.md").read_text()
+    assert "paper-3" in md and "runway-5 / paper-3" in md
+    for name in ("compare_bounds.png", "compare_coverage.png", "compare_layouts.png"):
+        assert (tmp_path / name).stat().st_size > 0
+
+
+def test_optimize_tiny_budget_writes_a_constellation(tmp_path):
+    out = tmp_path / "opt.toml"
+    res = CliRunner().invoke(cli, [
+        "layout", "optimize", "--beacons", "3", "--area",
+        str(ROOT / "layout-areas" / "uav-strip.toml"), "--visibility", "2000",
+        "--initial", "paper-3", "--points", "6", "--corridor", "none", "--maxiter", "1",
+        "--popsize", "1", "--polish", "5", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "improvement" in res.output and "generation 1/1" in res.output
+    from autoland.constellation import load_constellation
+
+    assert len(load_constellation(out)) == 3
+
+
+@pytest.mark.parametrize("args, where", [
+    (["evaluate", "no-such-layout", "--out", "{tmp}"], "CONSTELLATION"),
+    (["evaluate", "paper-3", "--visibility", "-5", "--out", "{tmp}"], "--visibility"),
+    (["evaluate", "paper-3", "--power", "bright", "--out", "{tmp}"], "--power"),
+    (["evaluate", "paper-3", "--corridor", "1,2", "--out", "{tmp}"], "--corridor"),
+    (["evaluate", "drogue-8", "--out", "{tmp}"], "frame"),
+    (["compare", "paper-3", "--out", "{tmp}"], "at least two"),
+    (["optimize", "--beacons", "3", "--area", "{tmp}/none.toml", "--visibility", "2000",
+      "--out", "{tmp}/o.toml"], "--area"),
+    (["optimize", "--beacons", "3", "--area", "{area}", "--visibility", "2000",
+      "--out", "{tmp}/o.txt"], "--out"),
+])
+def test_bad_input_exits_2_with_one_line(tmp_path, capsys, args, where):
+    area = ROOT / "layout-areas" / "uav-strip.toml"
+    argv = [a.format(tmp=tmp_path, area=area) for a in args]
+    with pytest.raises(SystemExit) as exc:
+        main(["layout", *argv])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and where in lines[0] and "Traceback" not in err, err

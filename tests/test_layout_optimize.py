@@ -1,0 +1,119 @@
+"""Layout optimiser: allowed areas, the search with a tiny budget, the written TOML, and the
+shipped optimised layout against the paper's three beacons.
+
+Each test seeds its own search (SearchBudget.seed). Tolerances say where they come from.
+"""
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from autoland.constellation import load_constellation
+from autoland.layout import (
+    AreaError,
+    Objective,
+    SearchBudget,
+    approach_family,
+    default_distances,
+    design_family,
+    evaluate,
+    load_areas,
+    optimize,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+AREAS = ROOT / "layout-areas" / "uav-strip.toml"
+
+
+def test_area_file_loads_and_keeps_off_the_runway(tmp_path):
+    areas = load_areas(AREAS)
+    assert len(areas.boxes) == 3 and areas.power.total_w == pytest.approx(6.0)
+    for p in load_constellation("paper-3").positions_m:
+        assert areas.contains(p) and not areas.on_runway(p)
+    bad = tmp_path / "bad.toml"
+    bad.write_text(AREAS.read_text().replace("z_m = [-60.0, -17.0]", "z_m = [-60.0, -10.0]"))
+    with pytest.raises(AreaError, match=r"bad\.toml.*area\[0\].*clear of the paved runway"):
+        load_areas(bad)
+    bad.write_text(AREAS.read_text().replace("total_w = 6.0", "total = 6.0"))
+    with pytest.raises(AreaError, match=r"bad\.toml.*power\.total"):
+        load_areas(bad)
+
+
+def test_tiny_search_improves_paper_3_and_writes_a_loadable_layout(tmp_path):
+    """A tiny budget (a few hundred evaluations on a 12-pose family): the search starts from
+    paper-3 and must already beat it; the written file loads and re-evaluates to the same
+    objective; every beacon is inside the allowed areas, off the runway, within the budget."""
+    areas = load_areas(AREAS)
+    family = approach_family(distances_m=default_distances(2000.0, 12))
+    paper = load_constellation("paper-3")
+    lines = []
+    res = optimize(3, areas, atmosphere=2000.0, approach=family, initial=paper,
+                   budget=SearchBudget(maxiter=2, popsize=2, polish_evaluations=40, seed=3,
+                                       seed_initial=True),
+                   progress=lines.append)
+    assert res.initial_objective == pytest.approx(Objective()(evaluate(
+        paper, approach=family, atmosphere=2000.0)), rel=1e-12)
+    # Seeded with paper-3 the search can only keep or improve it; 130 evaluations (two
+    # generations and a 40-step Nelder–Mead polish) gave 8.5 % (seeds 3, 4) and 17 % (seed 5).
+    assert res.improvement > 1.03
+    assert len(lines) == 1 + 2 + 1 and lines[0].startswith("initial layout paper-3")
+    out = res.write_toml(tmp_path / "opt.toml", ["test layout"])
+    loaded = load_constellation(out)
+    assert loaded.ids == ["M1", "M2", "M3"] and loaded.frame == "runway"
+    for b in loaded.beacons:
+        assert areas.contains(b.position_m) and not areas.on_runway(b.position_m)
+        assert b.properties["wavelength_m"] == pytest.approx(1.55e-6)
+    powers = np.array([b.properties["power_w"] for b in loaded.beacons])
+    # Shares of the 6 W budget, rounded to the mW in the file.
+    assert powers.sum() == pytest.approx(areas.power.total_w, abs=2e-3)
+    assert np.all(powers <= areas.power.max_per_beacon_w)
+    # Positions are written to the mm: the objective moves by far less than the 2 % margin.
+    again = Objective()(evaluate(loaded, approach=family, atmosphere=2000.0))
+    assert again == pytest.approx(res.objective, rel=1e-3)
+    text = out.read_text()
+    assert text.startswith("# test layout") and "improvement" in text
+
+
+def test_objective_penalises_blind_and_merging_layouts():
+    family = approach_family(distances_m=default_distances(2000.0, 8))
+    obj = Objective()
+    good = obj(evaluate("paper-3", approach=family, atmosphere=2000.0))
+    assert good < 10.0
+    # 2 km visibility is too hazy for paper-3 from 4 km: blind at the start, penalised.
+    far = approach_family(distances_m=default_distances(4000.0, 8))
+    assert obj(evaluate("paper-3", approach=far, atmosphere=2000.0)) > obj.blind_penalty_m
+    with pytest.raises(ValueError, match="quantities"):
+        Objective(quantities=("dy", "roll"))
+
+
+@pytest.mark.skipif(not (ROOT / "beacons" / "optimised-3.toml").is_file(),
+                    reason="optimised layout not generated")
+def test_shipped_optimised_layout_beats_paper_3_by_the_documented_factor():
+    """beacons/optimised-3.toml against paper-3 on the design family at the design visibility:
+    the improvement stated in its header (measured when it was written) holds."""
+    path = ROOT / "beacons" / "optimised-3.toml"
+    header = path.read_text()
+    stated = float(re.search(r"improvement ([0-9.]+)x", header).group(1))
+    design_v = float(re.search(r"V=([0-9.]+) m", header).group(1))
+    family = design_family()
+    obj = Objective()
+    ev_opt = evaluate(load_constellation(path), approach=family, atmosphere=design_v)
+    ev_paper = evaluate("paper-3", approach=family, atmosphere=design_v)
+    factor = obj(ev_paper) / obj(ev_opt)
+    # The computation is deterministic: with the camera mount and the photomatrix of the day
+    # it was written the factor is the stated one to its printed precision. 10 % leaves room
+    # for later refinements of those models; beyond that the layout is due for re-optimising.
+    assert factor == pytest.approx(stated, rel=0.10)
+    assert factor > 1.5
+    assert not any(ev_opt.flags().values())
+    # The layout stays usable: on the full 48-pose family too, and it is better at every gate
+    # in ΔY and ΔZ above 15 m.
+    full = approach_family()
+    opt_full = evaluate(load_constellation(path), approach=full, atmosphere=design_v)
+    paper_full = evaluate("paper-3", approach=full, atmosphere=design_v)
+    assert not opt_full.flags()["blind"]
+    for gate in ("100 m", "30 m"):
+        for q in ("dy", "dz"):
+            assert opt_full.gate_bounds()[gate][q] < paper_full.gate_bounds()[gate][q]
