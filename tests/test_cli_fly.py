@@ -6,15 +6,6 @@ import sys
 
 import pytest
 
-from autoland.cli import main
-
-
-def _main(args, capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(args)
-    out = capsys.readouterr()
-    return exc.value.code, out.out, out.err
-
 
 @pytest.mark.parametrize(
     "args,needle",
@@ -26,28 +17,28 @@ def _main(args, capsys):
         (["fly", "--aircraft", "c172x", "--sigma", "-1", "--length", "300"], "σ ≥ 0"),
     ],
 )
-def test_bad_input_exits_2_with_one_line(args, needle, capsys):
-    code, out, err = _main(args, capsys)
+def test_bad_input_exits_2_with_one_line(args, needle, run_cli):
+    code, out, err = run_cli(args)
     assert code == 2
     assert needle in err
     assert len(err.strip().splitlines()) == 1
     assert "Traceback" not in err + out
 
 
-def test_profile_missing_gains_is_refused(tmp_path, capsys):
+def test_profile_missing_gains_is_refused(tmp_path, run_cli):
     from autoland.data import data_dir
 
     text = (data_dir("aircraft") / "profiles" / "c172x.toml").read_text()
     bad = tmp_path / "nogains.toml"
     bad.write_text(text.replace("k_roll = ", "k_roll_typo = "))
-    code, _, err = _main(["fly", "--aircraft", str(bad)], capsys)
+    code, _, err = run_cli(["fly", "--aircraft", str(bad)])
     assert code == 2 and "lacks k_roll" in err
 
 
-def test_unreadable_profile(tmp_path, capsys):
+def test_unreadable_profile(tmp_path, run_cli):
     bad = tmp_path / "broken.toml"
     bad.write_text("name = [unclosed\n")
-    code, _, err = _main(["fly", "--aircraft", str(bad)], capsys)
+    code, _, err = run_cli(["fly", "--aircraft", str(bad)])
     assert code == 2 and "broken.toml" in err and "not valid TOML" in err
 
 

@@ -14,7 +14,6 @@ import cv2
 import numpy as np
 import pytest
 
-from autoland.cli import main
 from autoland.rng import module_rngs, run_seed_sequence
 from autoland.sim.loop import RunResult
 from autoland.sim.recorder import STAGES
@@ -220,13 +219,6 @@ def test_noise_is_reproducible_and_its_own_stream(run_result):
 
 
 # -- validation and the CLI -------------------------------------------------------------------
-def _main(args, capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(args)
-    out = capsys.readouterr()
-    return exc.value.code, out.out, out.err
-
-
 @pytest.mark.parametrize(
     "args,needle",
     [
@@ -238,14 +230,14 @@ def _main(args, capsys):
         (["--video-fps", "5"], "--video-fps needs --video"),
     ],
 )
-def test_bad_video_options_exit_2_before_the_flight(args, needle, capsys, monkeypatch):
+def test_bad_video_options_exit_2_before_the_flight(args, needle, run_cli, monkeypatch):
     import autoland.sim.loop
 
     def no_flight(*a, **k):
         raise AssertionError("the flight ran before the video options were checked")
 
     monkeypatch.setattr(autoland.sim.loop, "run", no_flight)
-    code, out, err = _main(["fly", *args], capsys)
+    code, out, err = run_cli(["fly", *args])
     assert code == 2
     assert needle in err and len(err.strip().splitlines()) == 1
     assert "Traceback" not in out + err
