@@ -94,3 +94,36 @@ def test_bad_configuration_is_refused():
         VisionConfig(visibility_m=0.0)
     with pytest.raises(ValueError, match="illumination"):
         VisionConfig(illumination="noon")
+
+
+def _body_params(cam, mount):
+    pose = frames.CameraPose(cam[:3], frames.CAMFRD_FROM_CAMERA.T
+                             @ frames.dcm_from_euler(*cam[3:]) @ frames.NED_FROM_RUNWAY)
+    p, e = frames.body_pose_from_camera(pose, mount)
+    return np.concatenate([p, e])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_body_fix_jacobian_matches_central_differences(seed):
+    """The analytic Jacobian against central differences of the camera → body map, with a
+    long lever arm and a skewed mount so that every block is exercised. Step 1e-6 rad: the
+    differences' truncation error is ~h² ≈ 1e-12 and their rounding ~1e-16/h ≈ 1e-10 (times
+    the 3 m lever), hence the 1e-8 tolerance."""
+    rng = np.random.default_rng(seed)
+    mount = frames.CameraMount((2.5, -0.4, 0.8), 0.05, -0.12, 0.03)
+    cam = np.concatenate([rng.normal(size=3) * 300.0, rng.normal(size=3) * 0.4])
+    jac_num = np.zeros((6, 6))
+    for k in range(6):
+        h = 1e-6
+        plus, minus = cam.copy(), cam.copy()
+        plus[k] += h
+        minus[k] -= h
+        d = _body_params(plus, mount) - _body_params(minus, mount)
+        d[3:] = frames.wrap_angle(d[3:])
+        jac_num[:, k] = d / (2.0 * h)
+    for k in range(6):  # a unit covariance on one parameter reads out J e_k e_kᵀ Jᵀ
+        cov = np.zeros((6, 6))
+        cov[k, k] = 1.0
+        pos, ypr, out = body_fix_from_camera(cam[:3], cam[3:], cov, mount)
+        np.testing.assert_allclose(out, np.outer(jac_num[:, k], jac_num[:, k]), atol=1e-8)
+    np.testing.assert_allclose(np.concatenate([pos, ypr]), _body_params(cam, mount), atol=1e-12)

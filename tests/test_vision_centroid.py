@@ -14,6 +14,7 @@ from autoland.sensor.photomatrix import Photomatrix
 from autoland.vision.centroid import (
     centroid_cog,
     centroid_crlb_px,
+    centroid_crlb_px_batch,
     centroid_gauss,
     centroid_parabola,
 )
@@ -141,3 +142,16 @@ def test_detector_error_over_snr_within_stated_factor_of_theory(snr):
     # REFERENCE.md's rule of thumb √2 σ_psf / SNR for the radial error, within a factor 2.
     radial = np.sqrt(np.mean(np.sum(np.square(err), axis=1)))
     assert 0.5 < radial / (np.sqrt(2) * cam.psf_sigma_px / snr) < 2.0
+
+
+def test_batched_bound_equals_the_scalar_bound():
+    """The batched bound is the same Fisher information summed in another order: equal to
+    the scalar function's to rounding, over faint to bright, dark to bright background and
+    narrow to wide PSFs."""
+    rng = np.random.default_rng(5)
+    signal = 10.0 ** rng.uniform(1.0, 6.0, 40)
+    background = 10.0 ** rng.uniform(-1.0, 4.0, 40)
+    for sigma_px in (0.35, 0.8, 1.6):
+        batch = centroid_crlb_px_batch(signal, background, 30.0, sigma_px)
+        scalar = [centroid_crlb_px(s, b, 30.0, sigma_px) for s, b in zip(signal, background)]
+        np.testing.assert_allclose(batch, scalar, rtol=1e-10)

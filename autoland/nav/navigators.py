@@ -835,14 +835,16 @@ class FilterNavigator(Navigator):
         self._event(t_s, f"vision: {self._vision_rejects} consecutive fixes gated out; position "
                          "and attitude re-initialised from the fix")
 
-    def predicted_body_pose(self, t_s: float | None = None
-                            ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def predicted_body_pose(self, t_s: float | None = None, covariance: bool = True
+                            ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
         """Predicted body pose and its covariance (ROI prediction, pose-solver prior).
 
         Parameters
         ----------
         t_s : float, optional
             Time to predict for [s] (e.g. the next camera frame's); default: the filter's time.
+        covariance : bool
+            Also propagate the pose covariance (a third of the cost); None in its place if not.
 
         Returns
         -------
@@ -861,7 +863,7 @@ class FilterNavigator(Navigator):
         pos = kf.p + kf.v * dt
         c = kf.c @ E.exp_so3(kf.body_rates() * dt) if dt else kf.c
         ypr = E.ypr_from_c_rb(c)
-        return pos, ypr, kf.pose_covariance(ypr, dt)
+        return pos, ypr, kf.pose_covariance(ypr, dt) if covariance else None
 
     # -- output -------------------------------------------------------------------------------
     def protection_levels(self) -> tuple[float, float]:

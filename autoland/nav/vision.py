@@ -4,12 +4,19 @@ The pose solver reports the camera's pose (optical centre, camera-FRD yaw/pitch/
 covariance; with a mount it also gives the body pose, but the covariance stays the camera's.
 :func:`body_fix_from_camera` maps both through the mount -- body position = camera position −
 C_rb · lever arm, body attitude = camera attitude composed with the inverse mount rotation --
-and carries the covariance through the Jacobian of that map (central differences in the
-angles), so that ``navigator.add_vision_fix(t, *body_fix_from_camera(...))`` gets a
-consistent covariance.
+and carries the covariance through the Jacobian of that map, so that
+``navigator.add_vision_fix(t, *body_fix_from_camera(...))`` gets a consistent covariance.
+
+The Jacobian is analytic. A small change of the camera's Euler angles δa_c turns the camera
+(and so the rigidly mounted body) by δα = E(a_c) δa_c in runway NED, E being the map from
+Z-Y-X Euler rates to the parent-frame rotation vector; the body angles then change by
+E(a_b)⁻¹ δα, and the body point, hanging at the lever arm w (NED) from the camera, by
+R_rn [w]× δα. ``tests/test_sim_vision.py`` holds it to central differences of the map itself.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -18,13 +25,19 @@ from autoland import frames
 from autoland.frames import FloatArray
 from autoland.pose import model
 
-_H_ANGLE = 1e-6  # central-difference step for the angles [rad]: error ~h² ≈ 1e-12 relative
+
+def euler_rate_matrix(ypr_rad: ArrayLike) -> FloatArray:
+    """E with ω_parent = E · (ψ̇, θ̇, φ̇) for the Z-Y-X sequence of :func:`frames.dcm_from_euler`.
+
+    Singular at pitch ±90°, where yaw and roll are not separate angles.
+    """
+    yaw, pitch, _ = (float(a) for a in ypr_rad)
+    cy, sy, cp, sp = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
+    return np.array([[0.0, -sy, cy * cp], [0.0, cy, sy * cp], [1.0, 0.0, -sp]])
 
 
-def _body_params(cam_params: FloatArray, mount: frames.CameraMount) -> FloatArray:
-    pose = frames.CameraPose(cam_params[:3], model.camera_from_runway(cam_params[3:]))
-    pos, ypr = frames.body_pose_from_camera(pose, mount)
-    return np.concatenate([pos, ypr])
+def _skew(w: FloatArray) -> FloatArray:
+    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
 
 
 def body_fix_from_camera(
@@ -32,6 +45,7 @@ def body_fix_from_camera(
     camera_ypr_rad: ArrayLike,
     covariance: ArrayLike,
     mount: frames.CameraMount,
+    body_pose: tuple[ArrayLike, ArrayLike] | None = None,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Body pose and its covariance from a camera pose and its covariance.
 
@@ -44,6 +58,9 @@ def body_fix_from_camera(
     covariance : array (6, 6)
         Of the camera's (X, Y, Z, yaw, pitch, roll) [m², m·rad, rad²] (``PoseFix.covariance``).
     mount : frames.CameraMount
+    body_pose : (position (3,), ypr (3,)), optional
+        The body pose of this camera pose if already known (the solver's
+        ``PoseFix.body_position_m``, ``body_ypr_rad``), to save recomputing it.
 
     Returns
     -------
@@ -54,21 +71,22 @@ def body_fix_from_camera(
     body_covariance : ndarray (6, 6)
         Of the body's (X, Y, Z, yaw, pitch, roll) [m², m·rad, rad²].
     """
-    cam = np.concatenate([np.asarray(camera_position_m, float),
-                          np.asarray(camera_ypr_rad, float)])
+    camera_ypr = np.asarray(camera_ypr_rad, dtype=float)
+    if body_pose is None:
+        pose = frames.CameraPose(np.asarray(camera_position_m, dtype=float),
+                                 model.camera_from_runway(camera_ypr))
+        body_position, body_ypr = frames.body_pose_from_camera(pose, mount)
+    else:
+        body_position = np.asarray(body_pose[0], dtype=float)
+        body_ypr = np.asarray(body_pose[1], dtype=float)
     cov = np.asarray(covariance, dtype=float)
-    body = _body_params(cam, mount)
-    # The camera position enters linearly and leaves the attitude alone: those columns are
-    # exactly (I; 0); only the three angle columns need differences.
+    # Lever arm in runway NED: the body's NED-from-body DCM applied to the body-frame lever.
+    lever_ned = frames.dcm_from_euler(*body_ypr).T @ np.asarray(mount.position_body_m, float)
+    e_cam = euler_rate_matrix(camera_ypr)
+    # The camera position enters linearly and leaves the attitude alone: columns (I; 0).
     jac = np.zeros((6, 6))
     jac[0, 0] = jac[1, 1] = jac[2, 2] = 1.0
-    for k in range(3, 6):
-        h = _H_ANGLE
-        plus, minus = cam.copy(), cam.copy()
-        plus[k] += h
-        minus[k] -= h
-        d = _body_params(plus, mount) - _body_params(minus, mount)
-        d[3:] = frames.wrap_angle(d[3:])
-        jac[:, k] = d / (2.0 * h)
+    jac[3:, 3:] = np.linalg.solve(euler_rate_matrix(body_ypr), e_cam)
+    jac[:3, 3:] = frames.RUNWAY_FROM_NED @ _skew(lever_ned) @ e_cam
     out = jac @ cov @ jac.T
-    return body[:3], body[3:], 0.5 * (out + out.T)
+    return body_position, body_ypr, 0.5 * (out + out.T)

@@ -322,7 +322,7 @@ def _run(
         # gives the controller the estimate with the fix in it.
         if vision is not None:
             if vision.due(state.t_s):
-                predicted = nav.predicted_body_pose(state.t_s)
+                predicted = nav.predicted_body_pose(state.t_s, covariance=False)
                 res = vision.process(state, None if predicted is None else predicted[:2])
                 # The fix reaches the navigator `latency_s` after its time of validity.
                 in_flight.append((state.t_s, res, state.position_m.copy()))

@@ -166,7 +166,7 @@ class VisionPipeline:
         self._exposure: float | None = None
 
     def _process_analytic(self, truth: State, pose, predicted, predicted_px) -> VisionResult:
-        from autoland.vision import centroid_crlb_px
+        from autoland.vision import centroid_crlb_px_batch
 
         t = truth.t_s
         mode = "tracking" if predicted_px is not None else "acquisition"
@@ -178,17 +178,8 @@ class VisionPipeline:
         if n_found < 3:
             self.tracking = False
             return VisionResult(t, mode, n_found, False, "too few beacons above the SNR threshold")
-        sigma = np.array(
-            [
-                centroid_crlb_px(
-                    float(sig.signal_e[i]),
-                    float(sig.background_e[i]),
-                    self.camera.read_noise_e,
-                    self.camera.psf_sigma_px,
-                )
-                for i in np.flatnonzero(found)
-            ]
-        )
+        sigma = centroid_crlb_px_batch(sig.signal_e[found], sig.background_e[found],
+                                       self.camera.read_noise_e, self.camera.psf_sigma_px)
         uv = sig.uv_px[found] + self.vision_rng.normal(size=(n_found, 2)) * sigma[:, None]
         noise_px = max(self.config.noise_floor_px, float(sigma.max()))
         return self._solve(truth, mode, n_found, uv, found, predicted, noise_px)
@@ -225,28 +216,22 @@ class VisionPipeline:
             self.first_fix_range_m = float(np.linalg.norm(truth.position_m))
         # The solver's covariance is the camera's; the filter wants the body's (through the
         # mount's lever arm and rotation).
-        _, _, cov = body_fix_from_camera(fix.position_m, fix.ypr_rad, fix.covariance, self.mount)
+        _, _, cov = body_fix_from_camera(fix.position_m, fix.ypr_rad, fix.covariance, self.mount,
+                                        (fix.body_position_m, fix.body_ypr_rad))
         return VisionResult(t, mode, n_found, True, "", fix.body_position_m, fix.body_ypr_rad, cov)
 
     def _centroid_noise_px(self, det, frame, found) -> float:
         """Centroid noise of this frame: the Cramér–Rao bound of its faintest beacon
         (the Gaussian-fit centroid's RMS is 0.97–1.04 of the bound, measured by the vision
         tests), floored."""
-        from autoland.vision import centroid_crlb_px
+        from autoland.vision import centroid_crlb_px_batch
 
         flux = det.flux_e[found]
         if not np.all(np.isfinite(flux)) or np.any(flux <= 0):
             return max(self.config.noise_floor_px, 0.3)
-        worst = max(
-            centroid_crlb_px(
-                float(f),
-                float(frame.background_mean_e),
-                frame.read_noise_e,
-                self.camera.psf_sigma_px,
-            )
-            for f in flux
-        )
-        return max(self.config.noise_floor_px, worst)
+        worst = centroid_crlb_px_batch(flux, frame.background_mean_e, frame.read_noise_e,
+                                       self.camera.psf_sigma_px).max()
+        return max(self.config.noise_floor_px, float(worst))
 
     def due(self, t_s: float) -> bool:
         return t_s + 1e-9 >= self.next_frame_s

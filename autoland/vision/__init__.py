@@ -13,6 +13,7 @@ from autoland.vision.centroid import (
     CENTROID_METHODS,
     centroid_cog,
     centroid_crlb_px,
+    centroid_crlb_px_batch,
     centroid_gauss,
     centroid_parabola,
 )
@@ -21,6 +22,7 @@ from autoland.vision.identify import ApproachCorridor, ConstellationMatcher, mat
 
 __all__ = [
     "ApproachCorridor", "Blob", "CENTROID_METHODS", "ConstellationMatcher", "Detections",
-    "Detector", "DetectorConfig", "centroid_cog", "centroid_crlb_px", "centroid_gauss",
+    "Detector", "DetectorConfig", "centroid_cog", "centroid_crlb_px", "centroid_crlb_px_batch",
+    "centroid_gauss",
     "centroid_parabola", "match_tracking",
 ]

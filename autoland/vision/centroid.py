@@ -26,6 +26,8 @@ photon-limited figure; with background it follows Thompson, Larson & Webb (2002)
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import ndtr
@@ -218,7 +220,7 @@ def centroid_crlb_px(
     float
         Standard deviation bound of the u coordinate [px].
     """
-    r = half_px if half_px is not None else int(np.ceil(4 * sigma_px)) + 2
+    r = half_px if half_px is not None else _default_half_px(sigma_px)
     idx = np.arange(-r, r + 1, dtype=float)
     gx, dgx = _profiles(idx[None], np.array([phase_px[0]]), sigma_px)
     gy, dgy = _profiles(idx[None], np.array([phase_px[1]]), sigma_px)
@@ -230,3 +232,50 @@ def centroid_crlb_px(
                     shape, np.ones_like(shape)])
     fisher = np.einsum("pij,qij,ij->pq", jac, jac, 1.0 / var)
     return float(np.sqrt(np.linalg.inv(fisher)[0, 0]))
+
+
+def _default_half_px(sigma_px: float) -> int:
+    return int(np.ceil(4 * sigma_px)) + 2
+
+
+@lru_cache(maxsize=16)
+def _centred_design(sigma_px: float, half_px: int) -> tuple[FloatArray, FloatArray]:
+    """For a source centred on a pixel: its pixel shape (m, m) and the outer products of the
+    Fisher information's unit derivatives (∂/∂u, ∂/∂v per unit charge, ∂/∂S, ∂/∂B), flattened
+    to (16, m·m)."""
+    idx = np.arange(-half_px, half_px + 1, dtype=float)
+    g, dg = _profiles(idx[None], np.zeros(1), sigma_px)
+    g, dg = g[0], dg[0]
+    shape = g[:, None] * g[None, :]
+    unit = np.stack([g[:, None] * dg[None, :], dg[:, None] * g[None, :], shape,
+                     np.ones_like(shape)])
+    return shape, np.einsum("pij,qij->pqij", unit, unit).reshape(16, -1)
+
+
+def centroid_crlb_px_batch(
+    signal_e: ArrayLike, background_e: ArrayLike, read_noise_e: float, sigma_px: float
+) -> FloatArray:
+    """:func:`centroid_crlb_px` for many sources centred on pixels, in one array operation.
+
+    Parameters
+    ----------
+    signal_e, background_e : array (n,)
+        Source charge S and background + dark charge per pixel B of each source [e⁻].
+    read_noise_e, sigma_px : float
+        Read noise [e⁻] and PSF standard deviation [px].
+
+    Returns
+    -------
+    ndarray (n,)
+        Standard deviation bound of the u coordinate [px], equal to the scalar function's.
+    """
+    s = np.atleast_1d(np.asarray(signal_e, dtype=float))
+    b = np.broadcast_to(np.asarray(background_e, dtype=float), s.shape)
+    shape, products = _centred_design(float(sigma_px), _default_half_px(sigma_px))
+    inv_var = 1.0 / (s[:, None] * shape.ravel() + b[:, None] + read_noise_e**2)
+    fisher = (inv_var @ products.T).reshape(s.size, 4, 4)
+    # The centre derivatives carry the charge: ∂μ/∂u = S · (unit derivative).
+    scale = np.ones((s.size, 4))
+    scale[:, :2] = s[:, None]
+    fisher *= scale[:, :, None] * scale[:, None, :]
+    return np.sqrt(np.linalg.inv(fisher)[:, 0, 0])
