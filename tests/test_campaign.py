@@ -124,6 +124,9 @@ def test_resume_after_sigkill_keeps_every_run_exactly_once(tmp_path):
         ('[scenario]\naircraft = "zeppelin"\n', "unknown aircraft 'zeppelin'"),
         ('[dispersions]\nheight_offset_m = { dist = "cauchy", scale = 1 }\n', "dispersions"),
         ('[sweep]\nwind_speed_m_s = []\n', "sweep.wind_speed_m_s"),
+        ('[[cell]]\ncolour = "blue"\n', "cell[0].colour"),
+        ('cell = [1, 2]\n', "'cell'"),
+        ('[sweep]\nvisibility_m = [800.0]\n[[cell]]\nvisibility_m = 600.0\n', "cell[0].visibility_m"),
         ('runs = [\n', "not valid TOML"),
     ],
 )
@@ -157,7 +160,8 @@ def test_rerun_reproduces_the_stored_run(tmp_path, capsys):
     assert exc.value.code == 2
 
 
-@pytest.mark.parametrize("name", ["figure4", "figure4-vision", "wind-sweep", "visibility-sweep"])
+@pytest.mark.parametrize("name", ["figure4", "figure4-vision", "wind-sweep", "visibility-sweep",
+                                  "visibility-minimum"])
 def test_shipped_campaigns_are_valid(name):
     c = load_campaign(name)
     assert c.total_runs >= 100
@@ -208,3 +212,34 @@ def test_run_cli_keeps_series_at_the_asked_rate(tmp_path):
     assert len(files) == 2
     dt = np.diff(pq.read_table(files[0]).column("t_s").to_numpy())
     assert np.allclose(dt, 0.5, atol=0.02)  # 2 Hz from the 60 Hz controller rate
+
+
+def test_explicit_cells_cross_the_sweep_and_feed_the_minimum_study(tmp_path):
+    """[[cell]] tables are cells in file order, each crossed with the sweep's product; the
+    report's axes (sweep_axes) list every varied key, and the minimum study groups explicit
+    cells that do not cover the product (absent combinations are absent groups)."""
+    from autoland.campaign.config import sweep_axes
+    from autoland.report.minimum import minimum_study
+
+    extra = ('[[cell]]\nvisibility_m = 800.0\nbeacon_power = "fixed"\n'
+             '[[cell]]\nvisibility_m = 600.0\nbeacon_power = "auto"\n')
+    c = load_campaign(_write(tmp_path, extra=extra))
+    assert c.cells == [
+        {"visibility_m": 800.0, "beacon_power": "fixed", "wind_speed_m_s": 0.0},
+        {"visibility_m": 800.0, "beacon_power": "fixed", "wind_speed_m_s": 4.0},
+        {"visibility_m": 600.0, "beacon_power": "auto", "wind_speed_m_s": 0.0},
+        {"visibility_m": 600.0, "beacon_power": "auto", "wind_speed_m_s": 4.0},
+    ]
+    assert c.total_runs == 8 and c.inputs(6)["beacon_power"] == "auto"
+    axes = sweep_axes(c.raw)
+    assert axes == {"visibility_m": [800.0, 600.0], "beacon_power": ["fixed", "auto"],
+                    "wind_speed_m_s": [0.0, 4.0]}
+    cols = {"input_visibility_m": [800.0] * 3 + [600.0] * 3,
+            "input_beacon_power": ["fixed"] * 3 + ["auto"] * 3,
+            "input_wind_speed_m_s": [0.0] * 6,
+            "success": [True] * 5 + [False], "status": ["ok"] * 6}
+    study = minimum_study(cols, {k: v for k, v in axes.items() if k != "wind_speed_m_s"})
+    groups = {g.group: g for g in study.groups}
+    assert set(groups) == {(("beacon_power", "fixed"),), (("beacon_power", "auto"),)}
+    (point,) = groups[(("beacon_power", "auto"),)].points
+    assert (point.visibility_m, point.n, point.successes) == (600.0, 3, 2)

@@ -17,6 +17,10 @@ height_offset_m = { dist = "normal", mean = 0.0, sd = 2.0 }
 
 [sweep]                   # parameter = [values]; cells are the cartesian product
 wind_speed_m_s = [0.0, 3.0, 6.0]
+
+[[cell]]                  # optional explicit cells (each a table of scenario values), for
+visibility_m = 800.0      # studies that need only some corners of a product; with [sweep]
+beacon_power = "fixed"    # too, every explicit cell is crossed with the sweep's product
 ```
 
 Validation names the file, the key and what is accepted; nothing is run or written before the
@@ -83,6 +87,7 @@ _TOP_KEYS = {
     "scenario",
     "dispersions",
     "sweep",
+    "cell",
 }
 _DISTS = {"normal": {"mean", "sd"}, "uniform": {"low", "high"}, "choice": {"values"}}
 
@@ -117,16 +122,18 @@ class Campaign:
     sweep: dict[str, list]
     source: Path | None = None
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
+    explicit_cells: tuple[dict[str, Any], ...] = ()
+    """The file's ``[[cell]]`` tables, in order."""
 
     @property
     def cells(self) -> list[dict[str, Any]]:
-        """Sweep cells in a fixed order (cartesian product of the axes as written)."""
-        if not self.sweep:
-            return [{}]
+        """Sweep cells in a fixed order: each explicit cell (or none) crossed with the
+        cartesian product of the sweep axes as written."""
         keys = list(self.sweep)
-        return [
+        product = [
             dict(zip(keys, combo, strict=True)) for combo in itertools.product(*self.sweep.values())
         ]
+        return [dict(cell, **p) for cell in (self.explicit_cells or ({},)) for p in product]
 
     @property
     def total_runs(self) -> int:
@@ -144,6 +151,7 @@ class Campaign:
             self.sweep,
             self.source,
             self.raw,
+            self.explicit_cells,
         )
 
     def digest(self) -> str:
@@ -269,6 +277,20 @@ def load_campaign(name_or_path: str | Path) -> Campaign:
     return campaign_from_raw(raw, path)
 
 
+def sweep_axes(raw: dict[str, Any]) -> dict[str, list]:
+    """Every varied parameter of a campaign definition (as stored with its results) and its
+    values in order of appearance: the ``[sweep]`` axes and the keys of its ``[[cell]]``
+    tables. Explicit cells need not cover the product of these values."""
+    axes: dict[str, list] = {}
+    for cell in raw.get("cell", []):
+        for key, value in cell.items():
+            if value not in axes.setdefault(key, []):
+                axes[key].append(value)
+    for key, values in raw.get("sweep", {}).items():
+        axes[key] = list(values)
+    return axes
+
+
 def campaign_from_raw(raw: dict[str, Any], path: Path) -> Campaign:
     """Validate a parsed campaign definition (``path`` names it in messages)."""
     unknown = sorted(set(raw) - _TOP_KEYS)
@@ -330,6 +352,14 @@ def campaign_from_raw(raw: dict[str, Any], path: Path) -> Campaign:
         for v in values:
             _check_value(path, "sweep", key, v)
         sweep[key] = values
+    cells = raw.get("cell", [])
+    if not isinstance(cells, list) or not all(isinstance(c, dict) and c for c in cells):
+        raise _err(path, "cell", "an array of non-empty tables ([[cell]] in TOML)")
+    for i, cell in enumerate(cells):
+        for key, value in cell.items():
+            _check_value(path, f"cell[{i}]", key, value)
+            if key in sweep:
+                raise _err(path, f"cell[{i}].{key}", f"not also a sweep axis ({key} is swept)")
     campaign = Campaign(
         name=name,
         description=str(raw.get("description", "")),
@@ -341,16 +371,18 @@ def campaign_from_raw(raw: dict[str, Any], path: Path) -> Campaign:
         sweep=sweep,
         source=path,
         raw=raw,
+        explicit_cells=tuple(dict(c) for c in cells),
     )
     # Referenced presets and airframes must exist before anything runs.
     aircraft = {campaign.base.get("aircraft", "autoland-uav")}
-    aircraft |= set(sweep.get("aircraft", []))
+    axes = sweep_axes(raw)
+    aircraft |= set(axes.get("aircraft", []))
     for name_ in aircraft:
         try:
             load_profile(name_)
         except (FileNotFoundError, ValueError) as exc:
             raise CampaignError(f"{path}: key 'aircraft': {exc}") from None
-    presets = {campaign.base.get("turbulence")} | set(sweep.get("turbulence", []))
+    presets = {campaign.base.get("turbulence")} | set(axes.get("turbulence", []))
     presets -= {None, "none"}
     if presets:
         from autoland.turbulence import load_turbulence_preset

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from autoland.campaign.config import sweep_axes
 from autoland.campaign.store import ResultStore
 from autoland.flight.profile import load_profile
 from autoland.report.minimum import MinimumStudy, minimum_study
@@ -205,7 +206,7 @@ def _figures(datasets: list[CampaignData]) -> list[tuple[str, str, object]]:
 
     # Sweeps: success rate per cell against each axis.
     for d in datasets:
-        sweep = d.meta.get("campaign", {}).get("sweep", {})
+        sweep = sweep_axes(d.meta.get("campaign", {}))
         if not sweep:
             continue
         for axis, values in sweep.items():
@@ -272,7 +273,7 @@ def _figures(datasets: list[CampaignData]) -> list[tuple[str, str, object]]:
 
 # -- meteorological minimum ---------------------------------------------------------------------
 def _study(d: CampaignData) -> MinimumStudy | None:
-    return minimum_study(d.columns, d.meta.get("campaign", {}).get("sweep", {}))
+    return minimum_study(d.columns, sweep_axes(d.meta.get("campaign", {})))
 
 
 def _minimum_figures(d: CampaignData, study: MinimumStudy) -> list[tuple[str, str, object]]:
@@ -525,7 +526,7 @@ def _criteria_rows(d: CampaignData) -> list[tuple[str, str, str, str]]:
 
 
 def _cell_rows(d: CampaignData) -> tuple[list[str], list[list[str]]]:
-    sweep = d.meta.get("campaign", {}).get("sweep", {})
+    sweep = sweep_axes(d.meta.get("campaign", {}))
     if not sweep:
         return [], []
     axes = list(sweep)
