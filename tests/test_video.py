@@ -192,6 +192,24 @@ def test_detected_centroids_are_marked_when_the_run_recorded_detections(run_resu
     assert len(g.detected_uv_panel) == 0 and g.overlay.vision == ""
 
 
+def test_the_runs_own_centroids_are_ringed_when_it_recorded_them():
+    """Recorded centroids (u_px, v_px, beacon_ids) are ringed as they are -- here deliberately
+    off the beacons' images, so that a re-detection could not pass -- at the run's latest
+    camera frame at or before the video frame."""
+    run = synthetic_run()
+    n = len(run.detections["t_s"])
+    base = np.array([[100.0, 200.0], [300.0, 250.0], [500.0, 260.0]])
+    run.detections.update(
+        beacon_ids=[["M1", "M2", "M3"]] * n,
+        u_px=[list(base[:, 0] + i) for i in range(n)],
+        v_px=[list(base[:, 1]) for _ in range(n)],
+    )
+    with ApproachVideo(run, SCENARIO, panel_width_px=PANEL_PX, visible=False) as v:
+        f = v.render_frame(0.3)  # camera frames every 0.04 s: the latest is frame 7 (0.28 s)
+        expected = v._to_panel(base + np.array([7.0, 0.0]))
+    np.testing.assert_allclose(f.detected_uv_panel, expected, atol=1e-9)
+
+
 def test_visible_panel_matches_the_camera(video):
     # The lit view is rendered by the same camera pose: sky above the horizon, ground below.
     if not video.has_visible:

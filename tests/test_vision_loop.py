@@ -28,6 +28,42 @@ def test_gps_denied_vision_landing(fidelity):
     assert s["vision_first_fix_range_m"] > 1000.0
     d = r.detections
     assert len(d["t_s"]) == s["vision_frames"] and any(d["tracking"])
+    _assert_centroids_are_the_beacon_images(r, fidelity)
+
+
+def _assert_centroids_are_the_beacon_images(r, fidelity):
+    """The recorded centroids are where the beacons image from the truth pose of their frame
+    (a frame is taken on a loop tick, so the series has its exact truth). The analytic
+    fidelity draws them with the centroid bound (~0.05-0.3 px here), the detector measures
+    them near it; 1.5 px is > 5 sigma of either and far below the ~10 px a wrong beacon or a
+    frame-time slip at 24 m/s close in would give."""
+    from autoland import frames
+    from autoland.flight.profile import load_profile
+    from autoland.rng import module_rngs, run_seed_sequence
+    from autoland.sim.vision import VisionPipeline
+
+    mount = load_profile("autoland-uav").mount
+    rngs = module_rngs(run_seed_sequence(0))
+    pipe = VisionPipeline(VisionConfig(visibility_m=2000.0, fidelity=fidelity), mount,
+                          rngs["sensor"], rngs["vision"])
+    ids = pipe.constellation.ids
+    d, ser = r.detections, r.series
+    checked = 0
+    for k in range(0, len(d["t_s"]), 7):
+        if not d["has_fix"][k]:
+            continue
+        assert len(d["beacon_ids"][k]) == len(d["u_px"][k]) == d["n_found"][k] >= 3
+        i = int(np.argmin(np.abs(ser["t_s"] - d["t_s"][k])))
+        assert abs(ser["t_s"][i] - d["t_s"][k]) < 1e-6
+        ypr = np.radians([ser["yaw_deg"][i], ser["pitch_deg"][i], ser["roll_deg"][i]])
+        pose = frames.camera_pose_from_body([ser["x_m"][i], ser["y_m"][i], ser["z_m"][i]], ypr,
+                                            mount)
+        uv_true = pipe.camera.project(pipe.beacons_m, pose)[0]
+        rows = [ids.index(b) for b in d["beacon_ids"][k]]
+        got = np.column_stack([d["u_px"][k], d["v_px"][k]])
+        assert np.abs(got - uv_true[rows]).max() < 1.5, (d["t_s"][k], got, uv_true[rows])
+        checked += 1
+    assert checked > 50
     # The recorded estimation errors are navigation minus truth.
     err = np.column_stack([r.series["nav_err_x_m"], r.series["nav_err_y_m"],
                            r.series["nav_err_z_m"]])

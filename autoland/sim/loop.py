@@ -40,7 +40,8 @@ class RunResult:
     summary: dict
     series: dict[str, np.ndarray] = field(default_factory=dict)
     detections: dict[str, list] = field(default_factory=dict)
-    """Per camera frame (vision navigators): mode, beacons found, fix, accepted, fix error."""
+    """Per camera frame (vision navigators): mode, beacons found, fix, accepted, fix error, and
+    the ids and measured centres (u, v) [px] of the beacons the pose was solved from."""
 
     @property
     def success(self) -> bool:
@@ -348,6 +349,9 @@ def _run(
                         float(np.linalg.norm(truth_position_m)),
                         *err,
                         res.reason,
+                        list(res.beacon_ids),
+                        [] if res.uv_px is None else res.uv_px[:, 0].tolist(),
+                        [] if res.uv_px is None else res.uv_px[:, 1].tolist(),
                     )
                 )
             if fused:
@@ -500,6 +504,9 @@ def _run(
             "fix_err_y_m",
             "fix_err_z_m",
             "reason",
+            "beacon_ids",
+            "u_px",
+            "v_px",
         )
         detections = {c: [row[i] for row in frames_log] for i, c in enumerate(cols)}
     return RunResult(

@@ -22,9 +22,12 @@ profile's mount, and lays two panels side by side:
 
 When the run recorded vision detections (:attr:`autoland.sim.loop.RunResult.detections`),
 the run's status at the latest camera frame (mode, beacons found, fix accepted or why not) is
-printed on the SWIR panel and the beacons the detector finds on the displayed frame are ringed
-with their ids. The run does not record its centroids, so the rings are the detector's on the
-video's own frame (same detector, same camera, its noise draw), not the run's.
+printed on the SWIR panel, and the centroids the run solved its pose from at that camera
+frame (its ``u_px``/``v_px``/``beacon_ids``) are ringed with their ids. The video's own frame is
+drawn at the video frame's time, up to one camera period after the run's frame, so at 25 Hz a
+ring can sit a fraction of a pixel off the spot it was measured on. Detections of runs written
+before the centroids were recorded have none; the video then rings what the detector finds on
+its own frame (same detector and camera, its own noise draw), and says so.
 
 The overlay (stage/section/phase, ΔY, ΔZ, wheel height, slant range to the threshold) is
 :func:`overlay_at`, the same function the renderer calls, so tests can check it against the
@@ -232,6 +235,17 @@ def _vision_status(detections: dict, t_s: float) -> str:
     return f"run: {mode}, {n} found, {fix}"
 
 
+def _run_centroids_at(detections: dict, t_s: float) -> tuple[list[str], NDArray]:
+    """Ids and centres (n, 2) [px] the run solved its pose from at its latest camera frame at
+    or before ``t_s`` (none before the first frame)."""
+    t = np.asarray(detections["t_s"], dtype=float)
+    i = int(np.searchsorted(t, t_s + 1e-9)) - 1
+    if i < 0 or not detections["beacon_ids"][i]:
+        return [], np.zeros((0, 2))
+    uv = np.column_stack([detections["u_px"][i], detections["v_px"][i]]).astype(float)
+    return list(detections["beacon_ids"][i]), uv
+
+
 def overlay_at(result, t_s: float) -> FrameOverlay:
     """The overlay of the video frame at ``t_s`` [s] (nearest recorded tick).
 
@@ -417,6 +431,7 @@ class ApproachVideo:
         self.panel_size = (pw, max(2, 2 * round(pw * cam.height_px / cam.width_px / 2)))
         self.scale = (self.panel_size[0] / cam.width_px, self.panel_size[1] / cam.height_px)
         self.marks = bool(result.detections) if marks is None else bool(marks)
+        self._run_centroids = "u_px" in (result.detections or {})
         self.renderer = None
         self.visible_error = ""
         if visible:
@@ -515,7 +530,10 @@ class ApproachVideo:
         lit = truth.in_view & (truth.signal_e > 0)
         detected = np.zeros((0, 2))
         ids: list[str] = []
-        if self.marks:
+        if self.marks and self._run_centroids:
+            ids, uv = _run_centroids_at(self.result.detections, t_s)
+            detected = self._to_panel(uv) if len(ids) else detected
+        elif self.marks:
             pred = np.where(lit[:, None], truth.uv_px, np.nan)
             det = self.pipeline.detector.detect(frame, predicted_px=pred if lit.any() else None)
             detected = self._to_panel(det.uv_px[det.found]) if det.found.any() else detected
@@ -598,7 +616,8 @@ class ApproachVideo:
         if ov.vision:
             swir_lines.append(ov.vision)
         if self.marks:
-            swir_lines.append("o: detector centroids on this frame")
+            swir_lines.append("o: the run's centroids at its camera frame" if self._run_centroids
+                              else "o: detector centroids on this frame (run kept none)")
         visible = None
         if self.renderer is not None:
             visible = self._visible(pose)

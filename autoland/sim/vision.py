@@ -104,6 +104,10 @@ class VisionResult:
     body_ypr_rad: FloatArray | None = None
     covariance: FloatArray | None = None
     extras: dict = field(default_factory=dict)
+    beacon_ids: tuple[str, ...] = ()
+    """Ids of the beacons whose centres the pose was solved from."""
+    uv_px: FloatArray | None = None
+    """Their measured centres (n, 2) [px], as the solver received them."""
 
 
 class VisionPipeline:
@@ -203,13 +207,16 @@ class VisionPipeline:
             mount=self.mount,
             noise_px=noise_px,
         )
-        return self._finish(truth, mode, n_found, fix)
+        ids = tuple(b for b, f in zip(self.constellation.ids, found, strict=True) if f)
+        return self._finish(truth, mode, n_found, fix, ids, np.asarray(uv, dtype=float))
 
-    def _finish(self, truth: State, mode: str, n_found: int, fix) -> VisionResult:
+    def _finish(self, truth: State, mode: str, n_found: int, fix, ids: tuple[str, ...],
+                uv_px: FloatArray) -> VisionResult:
         t = truth.t_s
         if not fix.valid:
             self.tracking = False
-            return VisionResult(t, mode, n_found, False, f"pose: {fix.reason}")
+            return VisionResult(t, mode, n_found, False, f"pose: {fix.reason}",
+                                beacon_ids=ids, uv_px=uv_px)
         self.tracking = True
         self.fixes += 1
         if math.isnan(self.first_fix_range_m):
@@ -218,7 +225,8 @@ class VisionPipeline:
         # mount's lever arm and rotation).
         _, _, cov = body_fix_from_camera(fix.position_m, fix.ypr_rad, fix.covariance, self.mount,
                                         (fix.body_position_m, fix.body_ypr_rad))
-        return VisionResult(t, mode, n_found, True, "", fix.body_position_m, fix.body_ypr_rad, cov)
+        return VisionResult(t, mode, n_found, True, "", fix.body_position_m, fix.body_ypr_rad, cov,
+                            beacon_ids=ids, uv_px=uv_px)
 
     def _centroid_noise_px(self, det, frame, found) -> float:
         """Centroid noise of this frame: the Cramér–Rao bound of its faintest beacon
