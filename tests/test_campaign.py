@@ -243,3 +243,22 @@ def test_explicit_cells_cross_the_sweep_and_feed_the_minimum_study(tmp_path):
     assert set(groups) == {(("beacon_power", "fixed"),), (("beacon_power", "auto"),)}
     (point,) = groups[(("beacon_power", "auto"),)].points
     assert (point.visibility_m, point.n, point.successes) == (600.0, 3, 2)
+
+
+def test_progress_in_a_log_comes_every_tenth_of_the_runs_or_every_minute(capsys, monkeypatch):
+    """Not on a terminal: a line at every 10 % of the runs, and at least once a minute
+    between them (an hour-long study would otherwise be silent for minutes)."""
+    from autoland.campaign import runner
+
+    clock = [1000.0]
+    monkeypatch.setattr(runner.time, "perf_counter", lambda: clock[0])
+    monkeypatch.setattr(runner, "_last_log_line_s", -float("inf"))
+    lines = 0
+    for done in range(1, 41):  # 1000 runs, one every 10 s: no 10 % step in these 40
+        clock[0] += 10.0
+        runner.default_progress(runner.CampaignProgress(1000, done, 0, 0.0))
+        lines = len(capsys.readouterr().err.splitlines()) + lines
+    # the first run, then one every 60 s of the 400 s: 1 + 6
+    assert lines == 7
+    runner.default_progress(runner.CampaignProgress(1000, 100, 0, 0.0))  # a 10 % step
+    assert "100/1000 runs" in capsys.readouterr().err

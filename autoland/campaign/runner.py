@@ -230,8 +230,18 @@ def _run_dask(
             cluster.close()
 
 
+_LOG_EVERY_S = 60.0  # a log file of a long study gets a line at least this often
+_last_log_line_s = -math.inf
+
+
 def default_progress(state: CampaignProgress) -> None:
+    """A live line on a terminal; in a log, a line every 10 % of the runs or every minute."""
+    global _last_log_line_s
     if sys.stderr.isatty():
         print("\r" + state.line(), end="", file=sys.stderr, flush=True)
-    elif state.done == state.total or state.done % max(state.total // 10, 1) == 0:
+        return
+    now = time.perf_counter()
+    if (state.done == state.total or state.done % max(state.total // 10, 1) == 0
+            or now - _last_log_line_s >= _LOG_EVERY_S):
+        _last_log_line_s = now
         print(state.line(), file=sys.stderr, flush=True)
