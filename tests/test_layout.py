@@ -313,6 +313,30 @@ def test_drogue_tags_with_a_relative_path():
         evaluate("drogue-8")                           # a drogue layout on a runway approach
 
 
+def test_leader_tags_with_a_relative_path():
+    """Tags on a formation leader (wing tips, fin, tail cone, wing root) and a follower's
+    relative approach to a trail position: every tag in view all the way, no flag, bounds
+    shrinking toward the end, the bound again what the solver achieves, and the fifth tag's
+    depth worth its place."""
+    rng = np.random.default_rng(23)
+    pf = load_path(DATA / "layout-paths" / "leader-trail.toml")
+    ev = evaluate("leader-5", approach=pf.path, atmosphere=2000.0,
+                  gates=distance_gates(pf.gate_distances_m, path=pf.path))
+    assert ev.constellation.frame == "leader" and pf.path.frame == "leader"
+    assert ev.nominal.n_visible.min() == 5 and not any(ev.flags().values()), ev.flags()
+    gb = ev.gate_bounds()
+    assert gb["50 m to go"]["dy"] > gb["20 m to go"]["dy"] > gb["5 m to go"]["dy"]
+    for i in (0, 20, 39):
+        ratio = _monte_carlo(ev, i, 1500, rng, prior=True) / ev.nominal.sigma[i]
+        # As for the drogue: sampling error of the RMS 1.8 % (N = 1500).
+        assert np.all(np.abs(ratio - 1.0) < 0.10), (i, ratio)
+    four = Constellation("leader-4", tuple(b for b in ev.constellation.beacons if b.id != "L5"),
+                         frame="leader")
+    ev4 = evaluate(four, approach=pf.path, atmosphere=2000.0)
+    # Measured 1.25x (dY) and 1.23x (dZ) when the layout was made.
+    assert ev4.worst("dy") > 1.15 * ev.worst("dy") and ev4.worst("dz") > 1.15 * ev.worst("dz")
+
+
 def test_path_file_errors_name_file_and_key(tmp_path):
     from autoland.layout import PathError
 
