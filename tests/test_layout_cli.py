@@ -60,6 +60,16 @@ def test_optimize_tiny_budget_writes_a_constellation(tmp_path):
     from autoland.constellation import load_constellation
 
     assert len(load_constellation(out)) == 3
+    # The header records whether the acquisition check was on (default) ...
+    assert "acquisition check on" in out.read_text()
+    # ... and --no-acquisition-check turns it off.
+    res = CliRunner().invoke(cli, [
+        "layout", "optimize", "--beacons", "3", "--area",
+        str(ROOT / "layout-areas" / "uav-strip.toml"), "--visibility", "2000",
+        "--initial", "paper-3", "--points", "6", "--corridor", "none", "--maxiter", "1",
+        "--popsize", "1", "--polish", "0", "--no-acquisition-check", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "acquisition check off" in out.read_text()
 
 
 @pytest.mark.parametrize("args, where", [

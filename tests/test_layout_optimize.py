@@ -13,8 +13,10 @@ import pytest
 from autoland.constellation import load_constellation
 from autoland.layout import (
     AreaError,
+    Corridor,
     Objective,
     SearchBudget,
+    acquisition_failures,
     approach_family,
     default_distances,
     design_family,
@@ -49,10 +51,13 @@ def test_tiny_search_improves_paper_3_and_writes_a_loadable_layout(tmp_path):
     family = approach_family(distances_m=default_distances(2000.0, 12))
     paper = load_constellation("paper-3")
     lines = []
+    # The acquisition check (tested on its own below) is off here: random members of so small
+    # a population rarely pass it, and with it on this budget only polishes paper-3 (1.7 %,
+    # seeds 3-5 alike), which would not exercise the search.
     res = optimize(3, areas, atmosphere=2000.0, approach=family, initial=paper,
                    budget=SearchBudget(maxiter=2, popsize=2, polish_evaluations=40, seed=3,
                                        seed_initial=True),
-                   progress=lines.append)
+                   progress=lines.append, acquisition_check=False)
     assert res.initial_objective == pytest.approx(Objective()(evaluate(
         paper, approach=family, atmosphere=2000.0)), rel=1e-12)
     # Seeded with paper-3 the search can only keep or improve it; 130 evaluations (two
@@ -117,3 +122,84 @@ def test_shipped_optimised_layout_beats_paper_3_by_the_documented_factor():
     for gate in ("100 m", "30 m"):
         for q in ("dy", "dz"):
             assert opt_full.gate_bounds()[gate][q] < paper_full.gate_bounds()[gate][q]
+
+
+GUST = ROOT / "beacons" / "optimised-3-gust.toml"
+
+
+def _three(tmp_path, name, positions_m, powers_w):
+    """A three-beacon runway layout with paper-3's radiometric fields, through a TOML file."""
+    lines = [f'name = "{name}"', 'frame = "runway"']
+    for k, (pos, w) in enumerate(zip(positions_m, powers_w, strict=True)):
+        lines += ["[[beacon]]", f'id = "M{k + 1}"', f"position_m = {list(pos)}",
+                  f"power_w = {w}", "wavelength_m = 1.55e-06", "spectral_width_m = 3e-09",
+                  'source = "laser-diode"', 'pattern = "gaussian"', "half_angle_deg = 20.0",
+                  "pointing_deg = [0.0, 3.0]"]
+    path = tmp_path / f"{name}.toml"
+    path.write_text("\n".join(lines) + "\n")
+    return load_constellation(path)
+
+
+def test_acquisition_check_refuses_a_layout_whose_pairs_are_all_oblique(tmp_path):
+    """The first layout the gust-corridor search returned (before the check existed): a near
+    pair 18 m apart along the runway and a far beacon on the centreline. Its bound is half
+    paper-3's, but the zero approximation's equal-range assumption is 14 % off for the oblique
+    pair, one Newton step does not converge and the residual test refuses every fix -- in the
+    closed loop 40 of 40 runs never acquired. Noise-free and deterministic, so the fractions
+    are exact: all poses fail for it, none for paper-3 or optimised-3; moving the pair abeam
+    (same X) makes it acquire everywhere."""
+    from autoland.sensor.camera import camera_preset
+
+    cam = camera_preset("swir-640")
+    family = design_family(start_m=1300.0, corridor=Corridor(0.3, 0.5, 5, 5, 5))
+    powers = (0.967, 1.256, 3.778)
+    far = (673.342, 1.719, 8.121)
+    layouts = {
+        "oblique": _three(tmp_path, "oblique", [(184.169, 6.468, -17.013),
+                                                (202.393, 3.905, 18.817), far], powers),
+        "abeam": _three(tmp_path, "abeam", [(193.0, 6.468, -17.013), (193.0, 3.905, 18.817),
+                                            far], powers),
+        "paper-3": load_constellation("paper-3"),
+        "optimised-3": load_constellation("optimised-3"),
+    }
+    ev = {k: evaluate(c, approach=family, atmosphere=1200.0) for k, c in layouts.items()}
+    # The bound alone accepts the oblique layout, and rates it better than paper-3.
+    assert Objective()(ev["oblique"]) < 0.5 * Objective()(ev["paper-3"])
+    assert acquisition_failures(ev["oblique"], cam) == 1.0
+    for k in ("abeam", "paper-3", "optimised-3"):
+        assert acquisition_failures(ev[k], cam) == 0.0, k
+
+
+@pytest.mark.skipif(not GUST.is_file(), reason="gust-corridor layout not generated")
+def test_gust_corridor_layout_beats_paper_3_on_its_design_family():
+    """beacons/optimised-3-gust.toml was designed at a lower visibility, from a shorter start
+    and with pitch/roll excursions in the corridor; its header says which. On that design
+    family the improvement over paper-3 stated in the header holds, it sees three beacons
+    everywhere, and optimised-3 (designed at 2 km without the excursions) does not -- the reason
+    it was re-designed."""
+    from autoland.sensor.camera import camera_preset
+
+    header = GUST.read_text()
+    stated = float(re.search(r"improvement ([0-9.]+)x", header).group(1))
+    design_v = float(re.search(r"V=([0-9.]+) m", header).group(1))
+    start = float(re.search(r"--start-distance ([0-9.]+)", header).group(1))
+    corridor = Corridor(*(float(v) for v in
+                          re.search(r"--corridor ([0-9.,]+)", header).group(1).split(",")))
+    assert corridor.pitch_deg > 0 and corridor.roll_deg > 0
+    family = design_family(start_m=start, corridor=corridor)
+    obj = Objective()
+    ev_gust = evaluate(load_constellation(GUST), approach=family, atmosphere=design_v)
+    ev_paper = evaluate("paper-3", approach=family, atmosphere=design_v)
+    factor = obj(ev_paper) / obj(ev_gust)
+    # Deterministic, as for optimised-3: 10 % leaves room for later model refinements.
+    assert factor == pytest.approx(stated, rel=0.10)
+    assert factor > 1.2
+    assert not any(ev_gust.flags().values())
+    assert acquisition_failures(ev_gust, camera_preset("swir-640")) == 0.0
+    # On the denser 48-pose family too (the optimiser checks 200 poses geometrically).
+    dense = design_family(start_m=start, points=48, corridor=corridor)
+    assert not evaluate(load_constellation(GUST), approach=dense,
+                        atmosphere=design_v).flags()["blind"]
+    other = evaluate(load_constellation(ROOT / "beacons" / "optimised-3.toml"),
+                     approach=family, atmosphere=design_v)
+    assert other.flags()["blind"]

@@ -42,6 +42,7 @@ from autoland.layout.optimize import (
     Objective,
     OptimizationResult,
     SearchBudget,
+    acquisition_failures,
     design_family,
     optimize,
 )
@@ -63,7 +64,8 @@ __all__ = [
     "QUANTITIES", "AllowedAreas", "ApproachPath", "AreaError", "BeaconVisibility", "Box",
     "Corridor", "CoverageMap", "DangerCylinder", "Gate", "GlideGeometry", "LayoutEvaluation",
     "LayoutShape", "Objective", "OptimizationResult", "PathBounds", "PathError", "PathFile",
-    "PixelNoise", "PowerBudget", "SearchBudget", "approach_family", "beacon_visibility",
+    "PixelNoise", "PowerBudget", "SearchBudget", "acquisition_failures", "approach_family",
+    "beacon_visibility",
     "bounds_along", "compare_table", "coverage_map", "danger_cylinder", "default_distances",
     "design_family", "distance_gates", "evaluate", "glide_geometry", "glide_path",
     "height_gates", "layout_shape", "load_areas", "load_path", "optimize", "p3p_margin",

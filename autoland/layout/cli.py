@@ -240,14 +240,17 @@ def compare_cmd(constellations, camera, visibility_m, illumination, power, aircr
 @click.option("--popsize", type=click.IntRange(min=1), default=8, show_default=True,
               help="Population size multiplier.")
 @click.option("--polish", "polish_evals", type=click.IntRange(min=0), default=300,
-              show_default=True, help="Evaluations of the local (Powell) polish.")
+              show_default=True, help="Evaluations of the local (Nelder-Mead) polish.")
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
 @click.option("--name", default=None, help="Name of the written layout [default: file stem].")
+@click.option("--no-acquisition-check", "no_acquisition_check", is_flag=True, default=False,
+              help="Do not require the solver to acquire from its zero approximation at every "
+                   "pose (as layouts were searched before the check existed).")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False, path_type=Path),
               default=None, help="Also write a comparison with the initial layout here.")
 def optimize_cmd(n_beacons, area_file, visibility_m, out_file, initial, camera, illumination,
                  aircraft, start_m, points, corridor, maxiter, popsize, polish_evals, seed,
-                 name, report_dir):
+                 name, no_acquisition_check, report_dir):
     """Search positions in the allowed areas, mast heights and power shares that minimise the
     worst-case ΔY/ΔZ bound along the approach at the design visibility; write the layout."""
     from autoland.layout.area import AreaError, load_areas
@@ -283,6 +286,7 @@ def optimize_cmd(n_beacons, area_file, visibility_m, out_file, initial, camera, 
         noise=noise, budget=SearchBudget(maxiter, popsize, polish_evals, seed), initial=init,
         name=layout_name, description=description,
         progress=lambda line: click.echo(line, err=True),
+        acquisition_check=not no_acquisition_check,
     )
     command = "autoland " + " ".join(shlex.quote(a) for a in sys.argv[1:]) \
         if Path(sys.argv[0]).name == "autoland" else \

@@ -117,6 +117,70 @@ def geometric_violations(constellation: Constellation, paths: Sequence[ApproachP
     return bad / max(total, 1)
 
 
+# Floor of the pixel noise the acquisition check's residual test assumes [px]: the vision
+# loop's (``autoland.sim.vision.VisionConfig.noise_floor_px``).
+ACQUISITION_NOISE_FLOOR_PX = 0.005
+
+
+def acquisition_failures(ev: LayoutEvaluation, camera: Camera,
+                         noise_floor_px: float = ACQUISITION_NOISE_FLOOR_PX) -> float:
+    """Fraction of the poses of an evaluation at which the project's pose solver, started
+    from its image-only zero approximation (:mod:`autoland.pose.zero`, no prior) with one
+    Newton step, does not return a valid fix from the noise-free images of the visible
+    beacons.
+
+    The residual test is the solver's (Σ (r/σ)² against its χ² gate) with σ as the vision
+    loop sets it: the largest centroid noise of the visible beacons at that pose, floored at
+    ``noise_floor_px``. With three beacons the system is square, so at convergence the residual
+    is zero whatever the noise: what is left after the step is the zero approximation's
+    non-convergence, which this measures.
+
+    Why: the bound assumes an estimator that reaches it; the loop's solver acquires (and
+    re-acquires after a loss) from the zero approximation, whose equal-range assumption needs
+    a beacon pair seen nearly square-on. A layout whose pairs are all oblique (measured: a near
+    pair 18 m apart along the runway, 1/cos α = 1.15) gets a zero approximation 14 % off in
+    range, one step does not converge, the residual test refuses every fix and the aircraft
+    never acquires -- however good its bound. Poses with fewer than three visible beacons are
+    left to the bound (it is infinite there).
+
+    Parameters
+    ----------
+    ev : LayoutEvaluation
+        Evaluation of the layout on the approach family to check (its poses, visible beacons,
+        ideal image positions and centroid noise are used).
+    camera : Camera
+        The camera of the evaluation (its intrinsic matrix).
+    noise_floor_px : float
+        Floor of the residual test's pixel noise [px].
+
+    Returns
+    -------
+    float
+        Fraction of the poses with three or more visible beacons that fail [-].
+    """
+    from autoland.pose import solve_batch
+    from autoland.pose.solver import OK, RESIDUAL, RESIDUAL_PROBABILITY, _chi2_gate
+
+    k = camera.camera_matrix()
+    bad, total = 0, 0
+    for pb in ev.paths:
+        vis = pb.visibility.visible
+        uv = pb.visibility.uv_px
+        for mask in np.unique(vis, axis=0):
+            n = int(mask.sum())
+            if n < 3:
+                continue
+            rows = np.flatnonzero(np.all(vis == mask, axis=1))
+            fix = solve_batch(uv[rows][:, mask], ev.constellation.positions_m[mask], k,
+                              noise_px=1.0)
+            sigma = np.maximum(noise_floor_px, pb.visibility.noise_px[rows][:, mask].max(axis=1))
+            gate = _chi2_gate(max(2 * n - 6, 2), RESIDUAL_PROBABILITY)
+            ok = ((fix.reason == OK) | (fix.reason == RESIDUAL)) & (fix.chi2 / sigma**2 <= gate)
+            bad += int((~ok).sum())
+            total += len(rows)
+    return bad / max(total, 1)
+
+
 @dataclass(frozen=True)
 class SearchBudget:
     """How hard to search.
@@ -212,7 +276,8 @@ class OptimizationResult:
         else:
             lines.append(f"# This layout: {self.objective:.4g} {unit}.")
         lines.append(f"# Search: {self.evaluations} evaluations, "
-                     f"{self.settings.get('search', '')}.")
+                     f"{self.settings.get('search', '')}; acquisition check "
+                     f"{self.settings.get('acquisition check', 'off')}.")
         c = self.constellation
         lines += ["", f"name = {_toml(c.name)}", f"description = {_toml(c.description)}",
                   f"frame = {_toml(c.frame)}"]
@@ -324,6 +389,7 @@ def optimize(
     description: str = "",
     progress: Callable[[str], None] | None = None,
     dense_check: Sequence[ApproachPath] | None = None,
+    acquisition_check: bool = True,
 ) -> OptimizationResult:
     """Search beacon positions, mast heights and power shares for the smallest worst-case
     bound.
@@ -353,6 +419,11 @@ def optimize(
         Paths for the geometric field-of-view and merging check
         (:func:`geometric_violations`); by default the design family resampled at 200 poses
         per path.
+    acquisition_check : bool
+        Also require the solver to acquire from its zero approximation, noise-free, at every
+        pose of the design family with three or more beacons in view
+        (:func:`acquisition_failures`); a layout failing anywhere is infeasible. On by default
+        (layouts found before it was added, e.g. ``beacons/optimised-3.toml``, pass it).
 
     Returns
     -------
@@ -384,7 +455,12 @@ def optimize(
         mnt = ev.mount
         geo = geometric_violations(const, dense, cam, mnt, nz.edge_margin_px,
                                    obj.min_separation_px)
-        return obj(ev, geo)
+        value = obj(ev, geo)
+        if acquisition_check and value < obj.blind_penalty_m:
+            acq = acquisition_failures(ev, cam)
+            if acq > 0:
+                value = obj(ev, acq)
+        return value
 
     def f(x) -> float:
         count[0] += 1
@@ -443,6 +519,7 @@ def optimize(
         best, ev, best_f = initial, init_ev, init_obj
     settings = {
         "quantities": obj.quantities, "paths": len(fam), "atmosphere": atm.describe(),
+        "acquisition check": "on" if acquisition_check else "off",
         "search": (f"differential evolution {bud.maxiter} generations x popsize "
                    f"{bud.popsize} ({bud.strategy}), seed {bud.seed}, Nelder-Mead polish "
                    f"{bud.polish_evaluations} evaluations"),
