@@ -126,7 +126,8 @@ def test_resume_after_sigkill_keeps_every_run_exactly_once(tmp_path):
         ('[sweep]\nwind_speed_m_s = []\n', "sweep.wind_speed_m_s"),
         ('[[cell]]\ncolour = "blue"\n', "cell[0].colour"),
         ('cell = [1, 2]\n', "'cell'"),
-        ('[sweep]\nvisibility_m = [800.0]\n[[cell]]\nvisibility_m = 600.0\n', "cell[0].visibility_m"),
+        ('[sweep]\nvisibility_m = [800.0]\n[[cell]]\nvisibility_m = 600.0\n',
+         "cell[0].visibility_m"),
         ('runs = [\n', "not valid TOML"),
     ],
 )

@@ -153,5 +153,6 @@ def test_batched_bound_equals_the_scalar_bound():
     background = 10.0 ** rng.uniform(-1.0, 4.0, 40)
     for sigma_px in (0.35, 0.8, 1.6):
         batch = centroid_crlb_px_batch(signal, background, 30.0, sigma_px)
-        scalar = [centroid_crlb_px(s, b, 30.0, sigma_px) for s, b in zip(signal, background)]
+        scalar = [centroid_crlb_px(s, b, 30.0, sigma_px)
+                  for s, b in zip(signal, background, strict=True)]
         np.testing.assert_allclose(batch, scalar, rtol=1e-10)

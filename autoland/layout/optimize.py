@@ -159,7 +159,7 @@ def acquisition_failures(ev: LayoutEvaluation, camera: Camera,
         Fraction of the poses with three or more visible beacons that fail [-].
     """
     from autoland.pose import solve_batch
-    from autoland.pose.solver import OK, RESIDUAL, RESIDUAL_PROBABILITY, _chi2_gate
+    from autoland.pose.solver import OK, RESIDUAL, residual_gate
 
     k = camera.camera_matrix()
     bad, total = 0, 0
@@ -174,7 +174,7 @@ def acquisition_failures(ev: LayoutEvaluation, camera: Camera,
             fix = solve_batch(uv[rows][:, mask], ev.constellation.positions_m[mask], k,
                               noise_px=1.0)
             sigma = np.maximum(noise_floor_px, pb.visibility.noise_px[rows][:, mask].max(axis=1))
-            gate = _chi2_gate(max(2 * n - 6, 2), RESIDUAL_PROBABILITY)
+            gate = residual_gate(n)
             ok = ((fix.reason == OK) | (fix.reason == RESIDUAL)) & (fix.chi2 / sigma**2 <= gate)
             bad += int((~ok).sum())
             total += len(rows)

@@ -72,6 +72,12 @@ def _chi2_gate(dof: int, probability: float) -> float:
     return float(chdtri(dof, 1.0 - probability))
 
 
+def residual_gate(n_beacons: int) -> float:
+    """The residual test's gate on Σ (r/σ)² for a fix from ``n_beacons`` beacons: the
+    χ² quantile at :data:`RESIDUAL_PROBABILITY` with 2n − 6 degrees of freedom (at least 2)."""
+    return _chi2_gate(max(2 * int(n_beacons) - 6, 2), RESIDUAL_PROBABILITY)
+
+
 @dataclass(frozen=True)
 class PoseFix:
     """One pose fix.
@@ -315,7 +321,7 @@ def _core(yz_meas: FloatArray, beacons_m: FloatArray, a: FloatArray, p0: FloatAr
     sc = np.concatenate([np.repeat(dist[:, None], 3, axis=1), np.ones((m, 3))], axis=1)
     cov = noise_px**2 * inv * sc[:, :, None] * sc[:, None, :]
     chi2 = cost / noise_px**2
-    gate = _chi2_gate(max(2 * n - 6, 2), RESIDUAL_PROBABILITY)
+    gate = residual_gate(n)
 
     reason = np.full(m, OK, dtype=object)
     reason[~(chi2 <= gate)] = RESIDUAL
