@@ -263,3 +263,13 @@ def test_progress_in_a_log_comes_every_tenth_of_the_runs_or_every_minute(capsys,
     assert lines == 7
     runner.default_progress(runner.CampaignProgress(1000, 100, 0, 0.0))  # a 10 % step
     assert "100/1000 runs" in capsys.readouterr().err
+
+
+def test_progress_eta_on_resume_counts_only_this_sessions_runs(monkeypatch):
+    """Resumed at 900 of 1000 runs, 10 done in 20 s: 2 s a run, so 90 left take 180 s (not
+    the 2 s that 910 runs in 20 s would suggest)."""
+    from autoland.campaign import runner
+
+    monkeypatch.setattr(runner.time, "perf_counter", lambda: 120.0)
+    line = runner.CampaignProgress(1000, 910, 3, 100.0, resumed_from=900).line()
+    assert "910/1000 runs, 3 not landed, ETA   180 s" in line

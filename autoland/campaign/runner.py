@@ -98,17 +98,19 @@ class CampaignProgress:
     done: int
     failures: int
     started_s: float
+    resumed_from: int = 0
+    """Runs already stored when this process started (not counted in the rate)."""
 
     def line(self) -> str:
         elapsed = time.perf_counter() - self.started_s
-        rate = self.done / elapsed if elapsed > 0 else 0.0
+        rate = (self.done - self.resumed_from) / elapsed if elapsed > 0 else 0.0
         eta = (self.total - self.done) / rate if rate > 0 else float("inf")
         eta_s = f"{eta:5.0f} s" if math.isfinite(eta) else "    ?"
         width = 30
         filled = int(width * self.done / max(self.total, 1))
         return (
             f"[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} runs, "
-            f"{self.failures} failed, ETA {eta_s}"
+            f"{self.failures} not landed, ETA {eta_s}"
         )
 
 
@@ -128,7 +130,8 @@ def run_campaign(
     done = store.done_runs()
     todo = [r for r in range(campaign.total_runs) if r not in done]
     state = CampaignProgress(
-        total=campaign.total_runs, done=len(done), failures=0, started_s=time.perf_counter()
+        total=campaign.total_runs, done=len(done), failures=0, started_s=time.perf_counter(),
+        resumed_from=len(done),
     )
     path = str(Path(campaign.source).resolve())
     rows: list[dict] = []
