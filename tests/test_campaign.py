@@ -128,6 +128,10 @@ def test_resume_after_sigkill_keeps_every_run_exactly_once(tmp_path):
         ('cell = [1, 2]\n', "'cell'"),
         ('[sweep]\nvisibility_m = [800.0]\n[[cell]]\nvisibility_m = 600.0\n',
          "cell[0].visibility_m"),
+        ('[scenario]\ngps_fault = "jam"\n', "scenario.gps_fault"),          # truth navigator
+        ('[scenario]\nnavigator = "gps-ins"\ngps_fault = "cut"\n', "scenario.gps_fault"),
+        ('[scenario]\nnavigator = "gps-ins"\ngps_fault_distance_m = -5.0\n',
+         "scenario.gps_fault_distance_m"),
         ('runs = [\n', "not valid TOML"),
     ],
 )
@@ -273,3 +277,26 @@ def test_progress_eta_on_resume_counts_only_this_sessions_runs(monkeypatch):
     monkeypatch.setattr(runner.time, "perf_counter", lambda: 120.0)
     line = runner.CampaignProgress(1000, 910, 3, 100.0, resumed_from=900).line()
     assert "910/1000 runs, 3 not landed, ETA   180 s" in line
+
+
+def test_gps_fault_schedules_reach_the_navigator(tmp_path):
+    """A campaign's GPS fault keys become the navigator's fault schedule: a jam from a
+    distance, and a spoof from t = 0 (no start given) walking up at the given rate."""
+    from autoland.nav import make_navigator
+    from autoland.nav.faults import parse_gps_fault
+
+    extra = ('[[cell]]\ngps_fault = "jam"\ngps_fault_distance_m = 800.0\n'
+             '[[cell]]\ngps_fault = "spoof"\ngps_spoof_rate_m_s = 3.0\n'
+             'gps_spoof_direction = "up"\n')
+    path = _write(tmp_path, extra=extra)
+    path.write_text(path.read_text().replace('navigator = "noisy"', 'navigator = "gps-ins"'))
+    c = load_campaign(path)
+    jam = parse_gps_fault(c.scenario(0).nav_options["faults"])
+    assert jam.kind == "jam" and jam.start.distance_m == 800.0 and jam.start.time_s is None
+    spoof = parse_gps_fault(c.scenario(2).nav_options["faults"])
+    assert spoof.kind == "spoof" and spoof.start.time_s == 0.0 and spoof.rate_m_s == 3.0
+    assert spoof.direction == (0.0, 1.0, 0.0)
+    sc = c.scenario(2)
+    nav = make_navigator(sc.navigator, np.random.default_rng(0), **sc.nav_options)
+    assert nav.fault == spoof
+    assert load_campaign(_write(tmp_path, name="plain")).scenario(0).nav_options == {}

@@ -76,7 +76,16 @@ SCENARIO_KEYS: dict[str, tuple[type | tuple, str]] = {
     "visibility_m": (_NUM, "meteorological visibility [m] (used by vision navigators)"),
     "camera_latency_s": (_NUM, "0..0.2 s from exposure to the fix reaching the navigator"),
     "max_time_s": (_NUM, "simulated time limit [s]"),
+    "gps_fault": (str, "none, jam or spoof (needs gps-ins or vision-gps-ins)"),
+    "gps_fault_time_s": (_NUM, "fault start time >= 0 [s]"),
+    "gps_fault_height_m": (_NUM, "fault start when descending through this height >= 0 [m]"),
+    "gps_fault_distance_m": (_NUM, "fault start within this distance of the threshold >= 0 [m]"),
+    "gps_spoof_rate_m_s": (_NUM, "spoof walk rate >= 0 [m/s]"),
+    "gps_spoof_direction": (str, "along, lateral or up"),
 }
+_GPS_NAVIGATORS = ("gps-ins", "vision-gps-ins")
+_FAULT_START_KEYS = {"gps_fault_time_s": "time_s", "gps_fault_height_m": "height_m",
+                     "gps_fault_distance_m": "distance_m"}
 _NUMERIC = {k for k, (t, _) in SCENARIO_KEYS.items() if t == _NUM}
 _TOP_KEYS = {
     "name",
@@ -220,7 +229,22 @@ def scenario_from_inputs(v: dict[str, Any], seed: int, run: int | None) -> Scena
         seed=seed,
         run_index=run,
         max_time_s=float(v.get("max_time_s", 600.0)),
+        nav_options=_nav_options(v),
     )
+
+
+def _nav_options(v: dict[str, Any]) -> dict[str, Any]:
+    """The navigator options a campaign's inputs set: a GPS fault schedule (the dict form
+    :func:`autoland.nav.faults.parse_gps_fault` reads), starting at t = 0 unless a time, a
+    height or a distance is given (the first reached)."""
+    kind = v.get("gps_fault", "none")
+    if kind == "none":
+        return {}
+    start = {field_: float(v[key]) for key, field_ in _FAULT_START_KEYS.items() if key in v}
+    fault = {"gps_fault": kind, "start": start or {"time_s": 0.0},
+             "rate_m_s": float(v.get("gps_spoof_rate_m_s", 2.0)),
+             "direction": v.get("gps_spoof_direction", "lateral")}
+    return {"faults": fault}
 
 
 def _err(path, key, expected) -> CampaignError:
@@ -249,6 +273,9 @@ def _check_value(path, where, key, value) -> None:
         or (key == "vision_fidelity" and value not in ("pixels", "analytic"))
         or (key == "beacon_power" and isinstance(value, str) and value not in ("fixed", "auto"))
         or (key == "beacon_power" and not isinstance(value, str) and value < 0)
+        or (key == "gps_fault" and value not in ("none", "jam", "spoof"))
+        or (key == "gps_spoof_direction" and value not in ("along", "lateral", "up"))
+        or (key in _FAULT_START_KEYS or key == "gps_spoof_rate_m_s") and value < 0
     )
     if bad:
         raise _err(path, f"{where}.{key}", help_ + f", got {value!r}")
@@ -360,6 +387,14 @@ def campaign_from_raw(raw: dict[str, Any], path: Path) -> Campaign:
             _check_value(path, f"cell[{i}]", key, value)
             if key in sweep:
                 raise _err(path, f"cell[{i}].{key}", f"not also a sweep axis ({key} is swept)")
+    for i, cell in enumerate(cells or [{}]):
+        v = {**base, **cell}
+        navigators = [v.get("navigator", "truth")] + list(sweep.get("navigator", []))
+        faults = [v.get("gps_fault", "none")] + list(sweep.get("gps_fault", []))
+        if any(f != "none" for f in faults) and any(n not in _GPS_NAVIGATORS for n in navigators):
+            where = f"cell[{i}]" if cells else "scenario"
+            raise _err(path, f"{where}.gps_fault",
+                       f"a GPS navigator ({' or '.join(_GPS_NAVIGATORS)}) for a GPS fault")
     campaign = Campaign(
         name=name,
         description=str(raw.get("description", "")),
