@@ -116,12 +116,12 @@ def test_no_landing_on_dead_reckoning_without_the_beacons():
     """GPS jammed 1000 m out, 400 m visibility by day: the beacons are not acquired before
     the decision height, and ~25 s of INS + compass dead reckoning leaves the navigator
     "valid" by LPV-200's 40 m alert limit but far from landing grade. The approach must end in
-    a go-around at the gate on the protection level (the profile's gate_max_hpl_m), not in a
+    a go-around at the gate on the lateral protection level (the profile's gate_max_lpl_m), not in a
     landing on dead reckoning (before the landing-grade gate, 28 of 40 such runs landed and 11
     more never stopped in the rollout)."""
     from autoland.flight.profile import load_profile
 
-    limit = load_profile("autoland-uav").gains["gate_max_hpl_m"]
+    limit = load_profile("autoland-uav").gains["gate_max_lpl_m"]
     r = run(Scenario(start=ApproachStart(distance_m=1500.0), navigator="vision-gps-ins",
                      vision=VisionConfig(visibility_m=400.0, power="auto"), seed=2,
                      nav_options={"faults": {"gps_fault": "jam",
@@ -129,8 +129,8 @@ def test_no_landing_on_dead_reckoning_without_the_beacons():
     s = r.summary
     # Not acquired before the gate (15 m height, ~230 m before the threshold), if at all.
     assert not s["vision_first_fix_range_m"] > 230.0, s["vision_first_fix_range_m"]
-    assert s["go_around"] and "HPL" in s["reason"] and "decision height" in s["reason"], s
-    assert float(s["reason"].split("HPL ")[1].split(" m")[0]) > limit
+    assert s["go_around"] and "lateral PL" in s["reason"] and "decision height" in s["reason"], s
+    assert float(s["reason"].split("lateral PL ")[1].split(" m")[0]) > limit
     # With the beacons in view the same jam lands: vision keeps the protection level at cm.
     r = run(Scenario(start=ApproachStart(distance_m=1500.0), navigator="vision-gps-ins",
                      vision=VisionConfig(visibility_m=2000.0), seed=2,

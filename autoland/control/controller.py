@@ -158,9 +158,9 @@ class LandingController:
             if not nav.valid and h <= ap.decision_height_m:
                 self._go_around(t, "navigation invalid below decision height")
                 return
-            if nav.hpl_m > g["gate_max_hpl_m"] and h <= ap.decision_height_m:
-                self._go_around(t, f"HPL {nav.hpl_m:.1f} m > {g['gate_max_hpl_m']:.1f} m below "
-                                   "decision height")
+            if nav.lpl_m > g["gate_max_lpl_m"] and h <= ap.decision_height_m:
+                self._go_around(t, f"lateral PL {nav.lpl_m:.1f} m > {g['gate_max_lpl_m']:.1f} m "
+                                   "below decision height")
                 return
             if m.mode.section == "decision" and dy < -g["below_path_limit_m"]:
                 # Below the decision height the path may not sag: a downdraft that pushes the
@@ -202,9 +202,9 @@ class LandingController:
         if not nav.valid:
             return "navigation invalid at decision height"
         # A navigator without an integrity figure (truth, noisy) has NaN here and passes.
-        if nav.hpl_m > g["gate_max_hpl_m"]:
-            return (f"HPL {nav.hpl_m:.1f} m > {g['gate_max_hpl_m']:.1f} m at decision height: "
-                    "not landing-grade navigation")
+        if nav.lpl_m > g["gate_max_lpl_m"]:
+            return (f"lateral PL {nav.lpl_m:.1f} m > {g['gate_max_lpl_m']:.1f} m at decision "
+                    "height: not landing-grade navigation")
         if abs(self.dev.dy_m) > g["gate_max_dy_m"]:
             return (
                 f"|dY| {abs(self.dev.dy_m):.1f} m > {g['gate_max_dy_m']:.1f} m at decision height"

@@ -39,7 +39,7 @@ REQUIRED_GAINS = (
     "gamma_rate_max_rad_s",
     "gate_max_dy_m",
     "gate_max_dz_m",
-    "gate_max_hpl_m",
+    "gate_max_lpl_m",
     "gate_max_sink_m_s",
     "go_around_gamma_rad",
     "gp_capture_m",

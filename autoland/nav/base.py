@@ -41,6 +41,9 @@ class NavEstimate:
     hpl_m, vpl_m : float
         Horizontal and vertical protection levels [m] of the filter navigators (NaN for the
         others); ``integrity_m`` is then the larger of the two.
+    lpl_m : float
+        Lateral protection level [m]: across the runway (Z) only, what a landing's lateral
+        criteria need (the along-track error hardly matters to them); NaN for the others.
     """
 
     t_s: float
@@ -56,6 +59,7 @@ class NavEstimate:
     weight_on_wheels: tuple[bool, ...]
     hpl_m: float = math.nan
     vpl_m: float = math.nan
+    lpl_m: float = math.nan
 
     @property
     def ground_speed_m_s(self) -> float:

@@ -866,6 +866,10 @@ class FilterNavigator(Navigator):
         return pos, ypr, kf.pose_covariance(ypr, dt) if covariance else None
 
     # -- output -------------------------------------------------------------------------------
+    def lateral_protection_level(self) -> float:
+        """LPL [m]: K_V · σ_Z, the one-dimensional multiplier (as VPL's) across the runway."""
+        return self.config.k_v * math.sqrt(max(self.filter.position_covariance()[2, 2], 0.0))
+
     def protection_levels(self) -> tuple[float, float]:
         """(HPL, VPL) [m] from the current covariance."""
         (a, _, c), (_, y, _), (_, _, b) = self.filter.position_covariance().tolist()
@@ -911,6 +915,7 @@ class FilterNavigator(Navigator):
             weight_on_wheels=truth.weight_on_wheels,
             hpl_m=hpl,
             vpl_m=vpl,
+            lpl_m=self.lateral_protection_level(),
         )
 
 
