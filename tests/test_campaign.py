@@ -166,7 +166,7 @@ def test_rerun_reproduces_the_stored_run(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("name", ["figure4", "figure4-vision", "wind-sweep", "visibility-sweep",
-                                  "visibility-minimum"])
+                                  "visibility-minimum", "visibility-minimum-late-jam"])
 def test_shipped_campaigns_are_valid(name):
     c = load_campaign(name)
     assert c.total_runs >= 100
