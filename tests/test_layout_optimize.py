@@ -93,20 +93,24 @@ def test_objective_penalises_blind_and_merging_layouts():
         Objective(quantities=("dy", "roll"))
 
 
+def _header_factor(path, family, design_v):
+    """The improvement a layout file's header states, and the one measured now on ``family``
+    at visibility ``design_v``: (stated, measured, the layout's evaluation)."""
+    stated = float(re.search(r"improvement ([0-9.]+)x", path.read_text()).group(1))
+    obj = Objective()
+    ev_opt = evaluate(load_constellation(path), approach=family, atmosphere=design_v)
+    ev_paper = evaluate("paper-3", approach=family, atmosphere=design_v)
+    return stated, obj(ev_paper) / obj(ev_opt), ev_opt
+
+
 @pytest.mark.skipif(not (ROOT / "beacons" / "optimised-3.toml").is_file(),
                     reason="optimised layout not generated")
 def test_shipped_optimised_layout_beats_paper_3_by_the_documented_factor():
     """beacons/optimised-3.toml against paper-3 on the design family at the design visibility:
     the improvement stated in its header (measured when it was written) holds."""
     path = ROOT / "beacons" / "optimised-3.toml"
-    header = path.read_text()
-    stated = float(re.search(r"improvement ([0-9.]+)x", header).group(1))
-    design_v = float(re.search(r"V=([0-9.]+) m", header).group(1))
-    family = design_family()
-    obj = Objective()
-    ev_opt = evaluate(load_constellation(path), approach=family, atmosphere=design_v)
-    ev_paper = evaluate("paper-3", approach=family, atmosphere=design_v)
-    factor = obj(ev_paper) / obj(ev_opt)
+    design_v = float(re.search(r"V=([0-9.]+) m", path.read_text()).group(1))
+    stated, factor, ev_opt = _header_factor(path, design_family(), design_v)
     # The computation is deterministic: with the camera mount and the photomatrix of the day
     # it was written the factor is the stated one to its printed precision. 10 % leaves room
     # for later refinements of those models; beyond that the layout is due for re-optimising.
@@ -180,17 +184,13 @@ def test_gust_corridor_layout_beats_paper_3_on_its_design_family():
     from autoland.sensor.camera import camera_preset
 
     header = GUST.read_text()
-    stated = float(re.search(r"improvement ([0-9.]+)x", header).group(1))
     design_v = float(re.search(r"V=([0-9.]+) m", header).group(1))
     start = float(re.search(r"--start-distance ([0-9.]+)", header).group(1))
     corridor = Corridor(*(float(v) for v in
                           re.search(r"--corridor ([0-9.,]+)", header).group(1).split(",")))
     assert corridor.pitch_deg > 0 and corridor.roll_deg > 0
     family = design_family(start_m=start, corridor=corridor)
-    obj = Objective()
-    ev_gust = evaluate(load_constellation(GUST), approach=family, atmosphere=design_v)
-    ev_paper = evaluate("paper-3", approach=family, atmosphere=design_v)
-    factor = obj(ev_paper) / obj(ev_gust)
+    stated, factor, ev_gust = _header_factor(GUST, family, design_v)
     # Deterministic, as for optimised-3: 10 % leaves room for later model refinements.
     assert factor == pytest.approx(stated, rel=0.10)
     assert factor > 1.2
