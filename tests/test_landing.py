@@ -1,7 +1,8 @@
 """End-to-end landings under the hierarchical controller with truth navigation.
 
-Criteria come from the issue (default UAV) and are scaled per airframe in its profile's
-[limits] table, so each airframe is judged against what a good landing means for it.
+Each airframe is judged by its own profile's [performance] and [limit] criteria (the verdict
+in the summary, from autoland.sim.criteria), so a landing that came to a stop outside its
+touchdown box fails these tests.
 """
 
 import math
@@ -24,15 +25,18 @@ def _fly(aircraft, wind_speed=0.0, wind_from=None, **kw):
 
 @pytest.mark.parametrize("aircraft", AIRCRAFT)
 def test_calm_air_landing(aircraft):
-    lim = load_profile(aircraft).limits
+    perf = load_profile(aircraft).performance
     s = _fly(aircraft).summary
     assert s["success"], s["reason"]
     assert not s["go_around"]
-    assert abs(s["touchdown_z_m"]) <= lim.max_abs_z_m
-    assert abs(s["touchdown_x_m"] - s["aim_point_x_m"]) <= lim.max_abs_x_error_m
-    assert s["touchdown_sink_rate_m_s"] <= lim.max_sink_rate_m_s
-    assert abs(s["touchdown_bank_deg"]) <= math.degrees(lim.max_abs_bank_rad)
-    assert abs(s["touchdown_heading_error_deg"]) <= math.degrees(lim.max_heading_error_rad)
+    assert s["within_performance"], s["performance_failed"]
+    assert s["limit_exceeded"] == []
+    # In calm air the touchdown lies well inside the box: half of each figure (a third of the
+    # zone) leaves the turbulence its share.
+    assert abs(s["touchdown_z_m"]) <= 0.5 * perf.max_abs_z_m
+    assert abs(s["touchdown_x_from_aim_m"]) <= perf.zone_long_m / 3
+    assert s["touchdown_sink_rate_m_s"] <= 0.5 * perf.max_sink_rate_m_s
+    assert abs(s["touchdown_bank_deg"]) <= 0.5 * math.degrees(perf.max_abs_bank_rad)
     assert s["bounces"] == 0
     # The hierarchy was walked in order, each transition named.
     stages = [st["stage"] for st in s["stages"]]
@@ -45,13 +49,11 @@ def test_calm_air_landing(aircraft):
 
 @pytest.mark.parametrize("aircraft", AIRCRAFT)
 def test_crosswind_landing_decrabs(aircraft):
-    lim = load_profile(aircraft).limits
     s = _fly(aircraft, wind_speed=6.0, wind_from=180.0).summary  # 90° off runway 090
     assert s["success"], s["reason"]
-    assert abs(s["touchdown_z_m"]) <= lim.crosswind_max_abs_z_m
-    assert abs(s["touchdown_heading_error_deg"]) <= math.degrees(
-        lim.crosswind_max_heading_error_rad)
-    assert "wing-tip" not in s["reason"]
+    # The crosswind figures of the profile apply (6 m/s is above its crosswind_from_m_s).
+    assert s["within_performance"], s["performance_failed"]
+    assert s["limit_exceeded"] == []
 
 
 def test_same_seed_same_run_with_noisy_navigation():

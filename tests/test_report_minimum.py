@@ -230,9 +230,11 @@ def test_report_of_a_visibility_sweep_has_the_minimum_section(swept):
 
     for _, b64 in imgs:
         assert base64.b64decode(b64)[:8] == b"\x89PNG\r\n\x1a\n"
-    # The table: one row per power setting; 1 run per cell cannot demonstrate 99 %.
+    # The table: one row per power setting and outcome (landed; within the performance
+    # criteria); 1 run per cell cannot demonstrate 99 %.
     assert "fixed power" in section and "adaptive power" in section
-    assert section.count("<td>381</td>") == 2
+    assert section.count("<td>381</td>") == 4
+    assert section.count("(within performance criteria)") >= 2
     assert "Not demonstrated at 1 run per cell" in section
     assert "slant range from the runway threshold" in section.lower()
 

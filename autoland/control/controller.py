@@ -91,10 +91,13 @@ class LandingController:
         self.flare_entry_pitch_rad = 0.0
         self._v_mean = profile.approach.speed_m_s
         self._v_var = 0.0
+        self._hw_mean: float | None = None
+        self._crab_mean = 0.0
         self._pitch_cmd: float | None = None
         self._crab0 = 0.0
         self.gate: dict[str, float] = {}
         self.go_around_reason = ""
+        self.go_around_wheel_height_m = math.nan
         self.touchdown_t_s: float | None = None
 
     # -- geometry ---------------------------------------------------------------------------
@@ -116,7 +119,11 @@ class LandingController:
         sink_gp = ground_speed_m_s * self.tan_gp
         s_td = ap.touchdown_sink_m_s
         tau = ap.flare_height_m / max(sink_gp - s_td, 0.2)
-        t_flare = tau * math.log((ap.flare_height_m + s_td * tau) / (s_td * tau))
+        # The law's tail is asymptotic and gusts cut it short: the flown flare lasts a
+        # fraction of the law's time, measured in the airframe's campaigns.
+        t_flare = self.g.get("flare_time_factor", 1.0) * tau * math.log(
+            (ap.flare_height_m + s_td * tau) / (s_td * tau)
+        )
         bleed = self.g.get("flare_speed_ratio", 0.9)  # the flare sheds speed at idle
         self.flare_tau_s = tau
         self.gp_intercept_x_m = (
@@ -219,6 +226,7 @@ class LandingController:
 
     def _go_around(self, t: float, reason: str) -> None:
         self.go_around_reason = reason
+        self.go_around_wheel_height_m = self.dev.wheel_height_m
         self.modes.transition(t, "go-around", "climb-out", "climb", "go-around: " + reason)
 
     # -- continuous channel -----------------------------------------------------------------
@@ -227,6 +235,7 @@ class LandingController:
         if self._pitch_cmd is None:
             self.trim_pitch_rad = nav.ypr_rad[1]
             self._pitch_cmd = nav.ypr_rad[1]
+            self._crab_mean = wrap(nav.ypr_rad[0] - nav.track_rad)
         self._deviations(nav)
         self._update_mode(nav)
         stage = self.modes.stage
@@ -262,10 +271,18 @@ class LandingController:
                 * math.atan(g["k_loc_per_m"] * self.dev.dz_m)
                 - self.loc_integral
             )
-            cmd.speed_m_s = ap.speed_m_s + self._gust_margin(v, dt)
+            cmd.speed_m_s = ap.speed_m_s + (
+                self._ground_speed_mini(nav, v, dt)
+                if g.get("gs_mini", 0.0)
+                else self._gust_margin(v, dt)
+            )
             if mode.stage == "landing":
                 roll_limit = g["flare_roll_limit_rad"]
                 sink_cmd = h / self.flare_tau_s + ap.touchdown_sink_m_s
+                if nav.position_m[0] > ap.aim_point_x_m + g.get("plant_past_aim_m", math.inf):
+                    # Past the aim point with the wheels still up: a firmer sink plants the
+                    # aircraft in the zone instead of letting it float down the runway.
+                    sink_cmd += g["plant_sink_m_s"]
                 cmd.flight_path_rad = -math.asin(clamp(sink_cmd / v, 0.0, 0.5))
             elif mode.stage == "approach" and mode.section == "localiser":
                 # Hold height until the glide path comes down to meet the aircraft.
@@ -280,6 +297,10 @@ class LandingController:
                     -g["gp_correction_max_rad"],
                     g["gp_correction_max_rad"],
                 )
+
+        # Slow mean of the crab (~20 s): the steady crosswind's share of it.
+        a = min(dt / 20.0, 1.0)
+        self._crab_mean += a * (wrap(yaw - track) - self._crab_mean)
 
         # The law: commanded roll and commanded normal load factor.
         cmd.roll_rad = commanded_roll(
@@ -308,7 +329,11 @@ class LandingController:
         gamma_err = cmd.flight_path_rad - gamma
         self.gamma_pi.update(gamma_err, dt, freeze=self._pitch_saturated)
         k_gamma = g["k_gamma_pitch_flare"] if mode.stage == "landing" else self.gamma_pi.kp
-        pitch_cmd = self.trim_pitch_rad + k_gamma * gamma_err + self.gamma_pi.integral
+        # At constant angle of attack the attitude moves with the path, so the commanded path's
+        # change from the glide path enters the attitude directly (the flare's rotation is
+        # commanded, not left to the error to build up).
+        ff = g.get("k_gamma_ff", 0.0) * (cmd.flight_path_rad + ap.glide_path_rad)
+        pitch_cmd = self.trim_pitch_rad + ff + k_gamma * gamma_err + self.gamma_pi.integral
         pitch_floor = g["pitch_min_rad"]
         if mode.stage == "landing":
             # Nose-high touchdown: in the flare the attitude may not fall below the flare
@@ -336,7 +361,18 @@ class LandingController:
         # the energy command continues below idle into drag (split range): a sustained updraft
         # needs more drag than a windmilling propeller gives to hold the path.
         speedbrake = 0.0
-        if mode.stage == "landing":
+        if mode.stage == "landing" and h > g.get("retard_height_m", math.inf):
+            # Energy control through the flare down to the retard height: thrust holds the
+            # flare's speed, so that a downdraft met in the flare is flown out with power
+            # instead of arriving as a hard touchdown.
+            flare_speed = g["flare_speed_ratio"] * ap.speed_m_s
+            raw = self.speed_pi.update(flare_speed - v, dt)
+            throttle = self.throttle_limiter.update(clamp(raw, 0.0, 1.0), dt)
+            if self._airbrakes_usable(v):
+                speedbrake = clamp(
+                    g["k_flare_airbrake_per_rad"] * (gamma - cmd.flight_path_rad), 0.0, 1.0
+                )
+        elif mode.stage == "landing":
             throttle = self.throttle_limiter.update(0.0, dt)
             self.speed_pi.integral = throttle
             if self._airbrakes_usable(v):
@@ -358,8 +394,17 @@ class LandingController:
         aileron = self.roll_pi.update(cmd.roll_rad - roll, dt) - g["k_p"] * p
         # Yaw: damper with turn coordination, or decrab toward the runway heading.
         if mode.phase == "decrab":
+            # Partial decrab: the crab is kicked out down to a residual inside the crab
+            # criterion, which saves the bank a full wing-low would need in a gust.
             beta_max = g["decrab_max_sideslip_rad"]
-            heading_cmd = clamp(0.0, self._crab0 - beta_max, self._crab0 + beta_max)
+            # In a steady crosswind part of its crab may stay (the crosswind crab figure is
+            # wider), which keeps the wing-low bank small; the gusts' share is kicked out.
+            residual_max = max(
+                g.get("decrab_residual_max_rad", 0.0),
+                g.get("decrab_residual_crosswind_fraction", 0.0) * abs(self._crab_mean),
+            )
+            residual = clamp(self._crab0, -residual_max, residual_max)
+            heading_cmd = clamp(residual, self._crab0 - beta_max, self._crab0 + beta_max)
             cmd.heading_rad = heading_cmd
             rudder = g["k_decrab"] * wrap(heading_cmd - yaw) - g["k_r_decrab"] * r
         else:
@@ -376,6 +421,20 @@ class LandingController:
         return self.profile.signs.airbrakes and airspeed_m_s > (
             self.g["airbrake_min_speed_ratio"] * self.profile.approach.stall_speed_m_s
         )
+
+    def _ground_speed_mini(self, nav: NavEstimate, airspeed_m_s: float, dt: float) -> float:
+        """Speed added to the approach speed by ground-speed-mini gust compensation: the
+        headwind's excess over its slow mean (~20 s), never negative, capped. A headwind gust
+        raises the target with the airspeed it brings, so thrust is not cut and the energy is
+        there when the gust dies; a tailwind gust leaves the target at the approach speed, so
+        thrust restores the airspeed it takes. In steady air nothing is added for the flare
+        to bleed off."""
+        headwind = airspeed_m_s - nav.ground_speed_m_s
+        a = min(dt / self.g.get("gs_mini_tau_s", 20.0), 1.0)
+        if self._hw_mean is None:
+            self._hw_mean = headwind
+        self._hw_mean += a * (headwind - self._hw_mean)
+        return clamp(headwind - self._hw_mean, 0.0, self.g["gust_margin_max_m_s"])
 
     def _gust_margin(self, airspeed_m_s: float, dt: float) -> float:
         """Speed added to the approach speed in gusty air: a multiple of the measured airspeed

@@ -118,16 +118,52 @@ class ControlSigns:
 
 
 @dataclass(frozen=True)
-class TouchdownLimits:
-    """Touchdown criteria scaled to the airframe (what a 'good landing' means for it)."""
+class PerformanceCriteria:
+    """Touchdown performance criteria: each to be met in 95 % of landings (the 2σ touchdown
+    box of autoland certification, FAA AC 120-28D / CS-AWO; docs/references.md)."""
 
+    zone_short_m: float
+    """Touchdown no earlier than this before the aim point [m]."""
+    zone_long_m: float
+    """Touchdown no later than this past the aim point [m]."""
     max_abs_z_m: float
-    max_abs_x_error_m: float
+    """Lateral offset of the touchdown from the centreline [m]."""
     max_sink_rate_m_s: float
+    """Sink rate at main-gear contact [m/s]."""
     max_abs_bank_rad: float
+    """Bank at main-gear contact [rad]."""
     max_heading_error_rad: float
+    """Heading off the runway at main-gear contact (residual crab) [rad]."""
     crosswind_max_abs_z_m: float
+    """Lateral offset in a steady crosswind of at least ``crosswind_from_m_s`` [m]."""
     crosswind_max_heading_error_rad: float
+    """Residual crab in a steady crosswind of at least ``crosswind_from_m_s`` [rad]."""
+    crosswind_from_m_s: float
+    """Steady crosswind component from which the crosswind figures apply [m/s]."""
+
+
+@dataclass(frozen=True)
+class LimitCriteria:
+    """Touchdown limit criteria: each at an average risk of at most 1e-6 per landing
+    (AC 120-28D). Figures of the airframe; the runway's length and width complete them."""
+
+    max_sink_rate_m_s: float
+    """Limit descent velocity of the landing gear [m/s]."""
+    max_abs_bank_rad: float
+    """Bank at which a wing tip (or propeller, or tail) touches with the mains down [rad]."""
+    max_pitch_rad: float
+    """Pitch at which the tail strikes with the mains down [rad]."""
+    max_abs_drift_rad: float
+    """Drift at touchdown (heading against the ground track) beyond which the gear's side
+    load is not covered [rad]."""
+    main_gear_track_m: float
+    """Distance between the main wheels [m]; a wheel beyond the runway edge is a limit."""
+    stop_distance_m: float
+    """Ground roll from touchdown to a stop, with margin [m]: a touchdown later than the
+    runway length less this does not stop on the runway."""
+    min_go_around_height_m: float
+    """A go-around begun with the wheels lower than this is a limit (ground contact while
+    the aircraft rotates to climb) [m]."""
 
 
 @dataclass(frozen=True)
@@ -140,7 +176,8 @@ class AirframeProfile:
     description: str
     approach: ApproachFigures
     signs: ControlSigns
-    limits: TouchdownLimits
+    performance: PerformanceCriteria
+    limit: LimitCriteria
     mount: CameraMount
     gains: dict[str, float] = field(default_factory=dict)
     source: Path | None = None
@@ -192,15 +229,41 @@ _APPROACH_KEYS = {
     "stall_speed_m_s",
     "max_alpha_deg",
 }
-_LIMIT_KEYS = {
+_PERFORMANCE_KEYS = {
+    "zone_short_m",
+    "zone_long_m",
     "max_abs_z_m",
-    "max_abs_x_error_m",
     "max_sink_rate_m_s",
     "max_abs_bank_deg",
     "max_heading_error_deg",
     "crosswind_max_abs_z_m",
     "crosswind_max_heading_error_deg",
+    "crosswind_from_m_s",
 }
+_LIMIT_KEYS = {
+    "max_sink_rate_m_s",
+    "max_abs_bank_deg",
+    "max_pitch_deg",
+    "max_abs_drift_deg",
+    "main_gear_track_m",
+    "stop_distance_m",
+    "min_go_around_height_m",
+}
+
+
+def _positive(table: dict[str, Any], key: str, path: Path, where: str) -> float:
+    value = _get(table, key, path, where)
+    if value <= 0.0:
+        raise ProfileError(f"{path}: key {where}.{key}: expected a positive number, got {value!r}")
+    return value
+
+
+def _deg_to_rad_key(key: str) -> str:
+    return key[: -len("_deg")] + "_rad" if key.endswith("_deg") else key
+
+
+def _deg_to_rad_value(key: str, value: float) -> float:
+    return math.radians(value) if key.endswith("_deg") else value
 
 
 def load_profile(name_or_path: str | Path) -> AirframeProfile:
@@ -237,7 +300,8 @@ def load_profile(name_or_path: str | Path) -> AirframeProfile:
             "description",
             "approach",
             "controls",
-            "limits",
+            "performance",
+            "limit",
             "camera_mount",
             "gains",
         },
@@ -279,19 +343,20 @@ def load_profile(name_or_path: str | Path) -> AirframeProfile:
         aileron_sections=bool(ct.get("aileron_sections", False)),
         airbrakes=bool(ct.get("airbrakes", False)),
     )
-    lt = raw.get("limits", {})
-    _check_keys(lt, _LIMIT_KEYS, path, "limits")
-    limits = TouchdownLimits(
-        max_abs_z_m=_get(lt, "max_abs_z_m", path, "limits"),
-        max_abs_x_error_m=_get(lt, "max_abs_x_error_m", path, "limits"),
-        max_sink_rate_m_s=_get(lt, "max_sink_rate_m_s", path, "limits"),
-        max_abs_bank_rad=math.radians(_get(lt, "max_abs_bank_deg", path, "limits")),
-        max_heading_error_rad=math.radians(_get(lt, "max_heading_error_deg", path, "limits")),
-        crosswind_max_abs_z_m=_get(lt, "crosswind_max_abs_z_m", path, "limits"),
-        crosswind_max_heading_error_rad=math.radians(
-            _get(lt, "crosswind_max_heading_error_deg", path, "limits")
-        ),
+    pt = raw.get("performance", {})
+    _check_keys(pt, _PERFORMANCE_KEYS, path, "performance")
+    perf = {k: _positive(pt, k, path, "performance") for k in sorted(_PERFORMANCE_KEYS)}
+    performance = PerformanceCriteria(
+        **{_deg_to_rad_key(k): _deg_to_rad_value(k, v) for k, v in perf.items()}
     )
+    lt = raw.get("limit", {})
+    _check_keys(lt, _LIMIT_KEYS, path, "limit")
+    lim = {k: _positive(lt, k, path, "limit") for k in sorted(_LIMIT_KEYS)}
+    limit = LimitCriteria(**{_deg_to_rad_key(k): _deg_to_rad_value(k, v) for k, v in lim.items()})
+    if performance.max_sink_rate_m_s >= limit.max_sink_rate_m_s:
+        raise ProfileError(
+            f"{path}: performance.max_sink_rate_m_s must be below limit.max_sink_rate_m_s"
+        )
     cm = raw.get("camera_mount", {})
     _check_keys(cm, {"position_body_m", "yaw_deg", "pitch_deg", "roll_deg"}, path, "camera_mount")
     pos = cm.get("position_body_m", [0.0, 0.0, 0.0])
@@ -332,7 +397,8 @@ def load_profile(name_or_path: str | Path) -> AirframeProfile:
         description=str(raw.get("description", "")),
         approach=approach,
         signs=signs,
-        limits=limits,
+        performance=performance,
+        limit=limit,
         mount=mount,
         gains=gains,
         source=path,

@@ -12,7 +12,7 @@ import io
 import json
 import math
 import textwrap
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -20,8 +20,9 @@ import numpy as np
 from autoland.campaign.config import sweep_axes
 from autoland.campaign.store import ResultStore
 from autoland.flight.profile import load_profile
-from autoland.report.minimum import MinimumStudy, minimum_study
-from autoland.report.stats import ellipse, tail_probability, wilson_interval
+from autoland.report.minimum import MinimumStudy, claim_sentences, minimum_study
+from autoland.report.risk import JudgedRuns, judge_runs, limit_rows, performance_rows
+from autoland.report.stats import ellipse, wilson_interval
 
 __all__ = ["write_report", "CampaignData", "load_campaign_data"]
 
@@ -37,6 +38,7 @@ class CampaignData:
     profile_dy_m: np.ndarray
     profile_dz_m: np.ndarray
     limits: dict = field(default_factory=dict)
+    judged: JudgedRuns | None = None
 
     @property
     def name(self) -> str:
@@ -76,13 +78,11 @@ def load_campaign_data(root: Path) -> CampaignData:
     limits = {}
     if aircraft:
         try:
-            lim = load_profile(aircraft).limits
+            perf = load_profile(aircraft).performance
             limits = {
-                "max_abs_z_m": lim.max_abs_z_m,
-                "max_abs_x_error_m": lim.max_abs_x_error_m,
-                "max_sink_rate_m_s": lim.max_sink_rate_m_s,
-                "max_abs_bank_deg": math.degrees(lim.max_abs_bank_rad),
-                "max_heading_error_deg": math.degrees(lim.max_heading_error_rad),
+                "max_abs_z_m": perf.max_abs_z_m,
+                "zone_short_m": perf.zone_short_m,
+                "zone_long_m": perf.zone_long_m,
                 "aircraft": aircraft,
             }
         except (FileNotFoundError, ValueError):
@@ -145,17 +145,17 @@ def _figures(datasets: list[CampaignData]) -> list[tuple[str, str, object]]:
                 )
     lim = datasets[0].limits
     if lim:
-        bx, bz = lim["max_abs_x_error_m"], lim["max_abs_z_m"]
+        bz = lim["max_abs_z_m"]
         ax.add_patch(
             plt.Rectangle(
-                (-bx, -bz),
-                2 * bx,
+                (-lim["zone_short_m"], -bz),
+                lim["zone_short_m"] + lim["zone_long_m"],
                 2 * bz,
                 fill=False,
                 color="k",
                 lw=1.2,
                 ls=":",
-                label=f"acceptance box ({lim['aircraft']})",
+                label=f"performance box ({lim['aircraft']}, calm-air figures)",
             )
         )
     ax.set_xlabel("touchdown X − aim point [m]")
@@ -273,7 +273,22 @@ def _figures(datasets: list[CampaignData]) -> list[tuple[str, str, object]]:
 
 # -- meteorological minimum ---------------------------------------------------------------------
 def _study(d: CampaignData) -> MinimumStudy | None:
-    return minimum_study(d.columns, sweep_axes(d.meta.get("campaign", {})))
+    """The minimum on landings that came to a stop and, beside it, on landings within every
+    performance criterion (the landing a certification would count)."""
+    sweep = sweep_axes(d.meta.get("campaign", {}))
+    landed = minimum_study(d.columns, sweep)
+    judged = _judged(d)
+    if landed is None or judged is None:
+        return landed
+    columns = dict(d.columns)
+    columns["within_performance"] = [v.within_performance for v in judged.verdicts]
+    within = minimum_study(columns, sweep, outcome="within_performance",
+                           label_suffix=" (within performance criteria)")
+    groups = tuple(g for pair in zip(landed.groups, within.groups, strict=True) for g in pair)
+    both = replace(landed, groups=groups, claims=())
+    return replace(both, claims=tuple(claim_sentences(landed)) + tuple(
+        s.rstrip(".") + ", counting landings within the performance criteria only."
+        for s in claim_sentences(within)))
 
 
 def _minimum_figures(d: CampaignData, study: MinimumStudy) -> list[tuple[str, str, object]]:
@@ -462,6 +477,15 @@ def _summary_rows(d: CampaignData) -> list[tuple[str, str]]:
         ("runs", f"{n}"),
         ("landed", f"{k} ({100 * k / max(n, 1):.1f} %, 95 % CI {100 * lo:.1f}–{100 * hi:.1f} %)"),
     ]
+    judged = _judged(d)
+    if judged is not None and n:
+        w = judged.count("within_performance")
+        wlo, whi = wilson_interval(w, n)
+        rows.append((
+            "within all performance criteria",
+            f"{w} ({100 * w / n:.1f} %, 95 % CI {100 * wlo:.1f}–{100 * whi:.1f} %)",
+        ))
+        rows.append(("any limit exceeded", f"{judged.with_limit_exceeded()}"))
     status = list(d.columns.get("status", []))
     rows.append(("failed to simulate", f"{status.count('failed')}"))
     for key, label in (
@@ -484,45 +508,13 @@ def _summary_rows(d: CampaignData) -> list[tuple[str, str]]:
     return rows
 
 
-def _criteria_rows(d: CampaignData) -> list[tuple[str, str, str, str]]:
-    """(criterion, limit, observed exceedances, Gaussian-tail probability per landing)."""
-    lim = d.limits
-    if not lim:
-        return []
-    x = _floats(d, "touchdown_x_m")
-    aim = _floats(d, "aim_point_x_m")
-    z = np.abs(_floats(d, "touchdown_z_m"))
-    rows = []
-
-    def row(name, limit_text, values, limit, upper=True):
-        v = values[np.isfinite(values)]
-        exceed = int(np.sum(v > limit)) if upper else int(np.sum(v < limit))
-        p = tail_probability(v, limit, upper)
-        text = "–" if math.isnan(p) else ("< 1e-12" if p < 1e-12 else f"{p:.1e}")
-        rows.append((name, limit_text, f"{exceed} / {len(v)}", text))
-
-    row("undershoot", "X < 0 m", x, 0.0, upper=False)
-    row(
-        "long landing",
-        f"X > aim + {lim['max_abs_x_error_m']:.0f} m",
-        x - aim,
-        lim["max_abs_x_error_m"],
-    )
-    row("lateral offset", f"|Z| > {lim['max_abs_z_m']:.1f} m", z, lim["max_abs_z_m"])
-    row(
-        "sink rate",
-        f"> {lim['max_sink_rate_m_s']:.1f} m/s",
-        _floats(d, "touchdown_sink_rate_m_s"),
-        lim["max_sink_rate_m_s"],
-    )
-    row(
-        "bank",
-        f"|φ| > {lim['max_abs_bank_deg']:.0f}°",
-        np.abs(_floats(d, "touchdown_bank_deg")),
-        lim["max_abs_bank_deg"],
-    )
-    row("sideslip", "|β| > 14°", np.abs(_floats(d, "touchdown_sideslip_deg")), 14.0)
-    return rows
+def _judged(d: CampaignData) -> JudgedRuns | None:
+    """The campaign's runs judged by its airframe's performance and limit criteria."""
+    if d.judged is None and d.limits:
+        keys = list(d.columns)
+        rows = [{k: d.columns[k][i] for k in keys} for i in range(d.n)]
+        d.judged = judge_runs(rows, d.limits["aircraft"])
+    return d.judged
 
 
 def _cell_rows(d: CampaignData) -> tuple[list[str], list[list[str]]]:
@@ -579,7 +571,8 @@ def write_report(
                 "meta": d.meta,
                 "definition": json.dumps(d.meta.get("campaign", {}), indent=2),
                 "summary": _summary_rows(d),
-                "criteria": _criteria_rows(d),
+                "performance": performance_rows(_judged(d)) if _judged(d) else [],
+                "risk": limit_rows(_judged(d)) if _judged(d) else [],
                 "cells": _cell_rows(d),
                 "limits": d.limits,
                 "minimum": None if mm is None else dict(mm[0], figures=[
@@ -646,9 +639,12 @@ def _pdfpages(path: Path, context: dict, figures) -> None:
         for c in context["campaigns"]:
             fig = plt.figure(figsize=(8.27, 11.69))
             lines = [c["name"], ""] + [f"{k}: {v}" for k, v in c["summary"]] + [""]
-            if c["criteria"]:
-                lines.append("criterion | limit | exceedances | tail probability")
-                lines += [" | ".join(r) for r in c["criteria"]]
+            if c["performance"]:
+                lines.append("performance criterion | figure | met | rate (95 % CI) | verdict")
+                lines += [" | ".join(r) for r in c["performance"]] + [""]
+            if c["risk"]:
+                lines.append("limit | criterion | exceeded | Gaussian | GPD | GPD 95 % upper")
+                lines += [" | ".join(r[:6]) for r in c["risk"]]
             mm = c.get("minimum")
             if mm:
                 lines += ["", "Meteorological minimum", ""]

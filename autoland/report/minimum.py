@@ -267,6 +267,8 @@ def minimum_study(
     sweep: Mapping[str, Sequence[Any]],
     target: float = 0.99,
     confidence: float = 0.95,
+    outcome: str = "success",
+    label_suffix: str = "",
 ) -> MinimumStudy | None:
     """Group a visibility sweep's rows and find each group's meteorological minimum.
 
@@ -281,6 +283,11 @@ def minimum_study(
         success rate to demonstrate [0..1]
     confidence : float
         two-sided confidence of the Wilson interval [0..1]
+    outcome : str
+        the column that counts as a success: ``success`` (landed, came to a stop) or
+        ``within_performance`` (landed within every performance criterion)
+    label_suffix : str
+        appended to every group's label (to tell the two outcomes apart in one table)
 
     Returns
     -------
@@ -291,7 +298,7 @@ def minimum_study(
         return None
     n_rows = len(columns[f"input_{VISIBILITY_AXIS}"])
     vis = np.array([_as_float(v) for v in columns[f"input_{VISIBILITY_AXIS}"]], dtype=float)
-    success = np.array([bool(v) for v in columns.get("success", [False] * n_rows)])
+    success = np.array([bool(v) for v in columns.get(outcome, [False] * n_rows)])
     status = list(columns.get("status", ["ok"] * n_rows))
     fix_range = np.array(
         [_as_float(v) for v in columns.get(RANGE_KEY, [None] * n_rows)], dtype=float
@@ -336,7 +343,7 @@ def minimum_study(
         groups.append(
             GroupMinimum(
                 group=key,
-                label=group_label(key),
+                label=group_label(key) + label_suffix,
                 points=tuple(points),
                 minimum_m=monotone_minimum(vv, [p.lower >= target for p in points]),
                 point_minimum_m=monotone_minimum(vv, [p.rate >= target for p in points]),

@@ -299,6 +299,13 @@ def cli(
             f"bank {s['touchdown_bank_deg']:+.1f}°, heading error "
             f"{s['touchdown_heading_error_deg']:+.1f}°, bounces {s['bounces']}"
         )
+        if s["within_performance"]:
+            verdict = "within every performance criterion"
+        else:
+            failed = ", ".join(s["performance_failed"]) or "none"
+            verdict = f"outside the performance criteria ({failed})"
+        limits = ", ".join(s["limit_exceeded"])
+        click.echo(f"  {verdict}" + (f"; LIMIT exceeded: {limits}" if limits else ""))
     if s["gate_height_m"] == s["gate_height_m"]:
         click.echo(
             f"  gate at {s['gate_height_m']:.0f} m: ΔY {s['gate_dy_m']:+.2f} m, "

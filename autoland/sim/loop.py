@@ -23,6 +23,7 @@ from autoland.flight.profile import AirframeProfile, load_profile
 from autoland.flight.state import State
 from autoland.nav.base import make_navigator
 from autoland.rng import module_rngs, run_seed_sequence
+from autoland.sim.criteria import judge
 from autoland.sim.recorder import Recorder
 from autoland.sim.scenario import Scenario
 
@@ -139,6 +140,10 @@ class _Judge:
             "pitch_rad": s.ypr_rad[1],
             "heading_error_rad": s.ypr_rad[0],
             "sideslip_rad": s.beta_rad,
+            # Heading against the ground track: what loads the gear sideways.
+            "drift_rad": math.remainder(
+                s.ypr_rad[0] - math.atan2(s.velocity_m_s[2], s.velocity_m_s[0]), 2 * math.pi
+            ),
         }
 
     def check_air(self, s: State) -> None:
@@ -220,6 +225,8 @@ def run(
         "turbulence": scenario.turbulence.label(),
         "wind_speed_m_s": scenario.wind_speed_m_s,
         "wind_from_deg_true": scenario.wind_from_deg_true,
+        "runway_length_m": scenario.runway.length_m,
+        "runway_width_m": scenario.runway.width_m,
     }
     try:
         return _run(scenario, profile, base, record, progress, wall0, wall_limit_s)
@@ -237,6 +244,17 @@ def _failed(base: dict, reason: str, wall0: float) -> RunResult:
     return RunResult(summary=summary)
 
 
+def _add_verdict(summary: dict, profile: AirframeProfile) -> None:
+    """The landing judged by the airframe's performance and limit criteria."""
+    verdict = judge(summary, profile)
+    summary.update(
+        landed=verdict.landed,
+        within_performance=verdict.within_performance,
+        performance_failed=list(verdict.performance_failed),
+        limit_exceeded=list(verdict.limit_exceeded),
+    )
+
+
 _EMPTY_METRICS = {
     "touchdown_x_m": math.nan,
     "touchdown_z_m": math.nan,
@@ -246,6 +264,13 @@ _EMPTY_METRICS = {
     "touchdown_pitch_deg": math.nan,
     "touchdown_heading_error_deg": math.nan,
     "touchdown_sideslip_deg": math.nan,
+    "touchdown_drift_deg": math.nan,
+    "touchdown_x_from_aim_m": math.nan,
+    "go_around_wheel_height_m": math.nan,
+    "landed": False,
+    "within_performance": False,
+    "performance_failed": [],
+    "limit_exceeded": [],
     "gate_height_m": math.nan,
     "gate_dy_m": math.nan,
     "gate_dz_m": math.nan,
@@ -447,6 +472,8 @@ def _run(
             touchdown_pitch_deg=math.degrees(td["pitch_rad"]),
             touchdown_heading_error_deg=math.degrees(td["heading_error_rad"]),
             touchdown_sideslip_deg=math.degrees(td["sideslip_rad"]),
+            touchdown_drift_deg=math.degrees(td["drift_rad"]),
+            touchdown_x_from_aim_m=td["x_m"] - profile.approach.aim_point_x_m,
         )
     summary["nav_error_at_gate_m"] = gate_nav_error
     summary["nav_error_30m_x_m"] = float(nav_error_check[0])
@@ -473,6 +500,7 @@ def _run(
         if controller.modes.mode.phase == "stopped"
         else math.nan,
         go_around=controller.modes.stage == "go-around",
+        go_around_wheel_height_m=controller.go_around_wheel_height_m,
         bounces=judge.bounces,
         sim_time_s=state.t_s,
         stages=[
@@ -490,6 +518,7 @@ def _run(
         reason = "did not stop"
     summary["success"] = reason == ""
     summary["reason"] = reason
+    _add_verdict(summary, profile)
     summary["wall_time_s"] = time.perf_counter() - wall0
     detections = {}
     if frames_log:
