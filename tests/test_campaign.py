@@ -196,10 +196,15 @@ def test_reading_some_columns_keeps_the_run_key(tmp_path):
 
 
 def test_reading_a_column_only_some_parts_have(tmp_path):
+    # Parts written by code that had fewer summary fields lack the newer columns.
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
     store = ResultStore(tmp_path / "s")
     store.parts.mkdir(parents=True)
-    store.write([{"run": 0, "a": 1.0}], "d")
-    store.write([{"run": 1, "a": 2.0, "b": 5.0}], "d")
+    pq.write_table(pa.table({"run": [0], "a": [1.0]}), store.parts / "part-000000.parquet")
+    pq.write_table(pa.table({"run": [1], "a": [2.0], "b": [5.0]}),
+                   store.parts / "part-000001.parquet")
     t = store.read(columns=["b"]).to_pydict()
     assert t == {"run": [0, 1], "b": [None, 5.0]}
 

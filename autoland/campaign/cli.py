@@ -104,6 +104,25 @@ def run_cmd(
             click.echo(f"  report: {p}")
 
 
+def check_writable(folder: Path, hint: str) -> None:
+    """Create ``folder`` and write a probe file in it, before any work that writes there.
+
+    Raises
+    ------
+    click.BadParameter
+        When it cannot be created or written.
+    """
+    probe = folder / f".autoland-probe-{os.getpid()}"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise click.BadParameter(
+            f"{folder}: cannot write: {exc.strerror or exc}", param_hint=hint
+        ) from None
+
+
 def _formats(text: str) -> tuple[str, ...]:
     formats = tuple(f.strip() for f in text.split(",") if f.strip())
     bad = [f for f in formats if f not in ("html", "pdf")]
@@ -132,6 +151,7 @@ def rerun_cmd(results_dir, run_index, out_dir):
     store = ResultStore(results_dir)
     try:
         meta = store.campaign_meta()
+        store.check()
     except StoreError as exc:
         raise click.BadParameter(str(exc), param_hint="DIR") from None
     # Rebuild the campaign from the archived definition, not from a file that may have changed.
@@ -144,8 +164,9 @@ def rerun_cmd(results_dir, run_index, out_dir):
         raise click.BadParameter(
             f"{run_index}: the campaign has runs 0..{campaign.total_runs - 1}", param_hint="RUN"
         )
-    result = run(campaign.scenario(run_index))
     out = Path(out_dir) if out_dir else Path(results_dir) / f"rerun-{run_index}"
+    check_writable(out, "--out")
+    result = run(campaign.scenario(run_index))
     write_run(result, out)
     s = result.summary
     click.echo(f"run {run_index}: {'LANDED' if s['success'] else 'FAILED: ' + s['reason']} → {out}")
@@ -173,9 +194,12 @@ def report_cmd(results_dirs, formats, out_dir):
 
     for d in results_dirs:
         try:
-            ResultStore(d).campaign_meta()
+            store = ResultStore(d)
+            store.campaign_meta()
+            store.check()
         except StoreError as exc:
             raise click.BadParameter(str(exc), param_hint="DIR") from None
+    check_writable(Path(out_dir or results_dirs[0]), "--out")
     paths = write_report(
         [Path(d) for d in results_dirs], Path(out_dir or results_dirs[0]), formats=_formats(formats)
     )

@@ -148,6 +148,23 @@ class Campaign:
     def total_runs(self) -> int:
         return self.runs_per_cell * len(self.cells)
 
+    def input_kinds(self) -> dict[str, str]:
+        """Scenario key -> stored kind (``float`` or ``str``) of every input this campaign sets
+        (its base, sweep, cells and dispersions): the ``input_<key>`` columns of its rows."""
+        values: dict[str, list] = {}
+        for source in (self.base, *self.explicit_cells):
+            for key, value in source.items():
+                values.setdefault(key, []).append(value)
+        for key, axis in self.sweep.items():
+            values.setdefault(key, []).extend(axis)
+        for key, disp in self.dispersions.items():
+            drawn = disp.params["values"] if disp.dist == "choice" else [0.0]
+            values.setdefault(key, []).extend(drawn)
+        return {
+            key: "str" if any(isinstance(v, str) for v in vals) else "float"
+            for key, vals in values.items()
+        }
+
     def with_runs(self, runs_per_cell: int) -> Campaign:
         return Campaign(
             self.name,

@@ -9,6 +9,7 @@ the scheduler.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import math
@@ -25,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from autoland.campaign.config import Campaign, load_campaign
-from autoland.campaign.store import PROFILE_X_M, ResultStore
+from autoland.campaign.store import PROFILE_X_M, ResultStore, StoreError
 
 _CAMPAIGN_CACHE: dict[tuple[str, int], Campaign] = {}
 
@@ -78,7 +79,8 @@ def fly_run(
             step = max(int(round(1.0 / (series_hz * max(t[1] - t[0], 1e-9)))), 1)
             row["_series"] = {k: v[::step] for k, v in result.series.items()}
     except Exception as exc:  # the campaign goes on
-        summary = {"success": False, "reason": f"exception: {type(exc).__name__}: {exc}"}
+        summary = {"success": False, "reason": f"exception: {type(exc).__name__}: {exc}",
+                   "seed": campaign.seed}
         dy = dz = [math.nan] * len(PROFILE_X_M)
     stages = summary.pop("stages", [])
     row.update(summary)
@@ -114,6 +116,20 @@ class CampaignProgress:
         )
 
 
+def failed_row(campaign: Campaign, run: int, reason: str) -> dict[str, Any]:
+    """The row of a run that could not be flown (its inputs, ``status`` failed and
+    ``reason``); the store fills every other column with its default."""
+    inputs = campaign.inputs(run)
+    row: dict[str, Any] = {"run": run, "cell": inputs.pop("cell")}
+    row.update({f"input_{k}": v for k, v in sorted(inputs.items())})
+    row.update(success=False, status="failed", reason=reason, seed=campaign.seed)
+    return row
+
+
+_SHARED_POOL_DEATHS = 2
+"""A run in flight when a shared pool's worker died this many times is then flown alone."""
+
+
 def run_campaign(
     campaign: Campaign,
     out_dir: str | Path,
@@ -124,10 +140,33 @@ def run_campaign(
     progress: Callable[[CampaignProgress], None] | None = None,
     series_hz: float | None = None,
 ) -> ResultStore:
-    """Run every planned run not yet in ``out_dir``; resumable and idempotent."""
+    """Run every planned run not yet in ``out_dir``; resumable and idempotent.
+
+    Raises
+    ------
+    StoreError
+        Before any run, when ``out_dir`` is in use by another writer, cannot be written or
+        holds a damaged or foreign file; during the campaign, when a part cannot be written
+        (the parts written before stay, and the same call resumes).
+    """
     store = ResultStore(out_dir)
-    store.open_for(campaign)
-    done = store.done_runs()
+    with store.lock():
+        done = store.check()
+        store.open_for(campaign)
+        try:
+            _fly_all(campaign, store, done, workers, scheduler, batch_size, batch_seconds,
+                     progress, series_hz)
+        except StoreError as exc:
+            stored = len(store.check())
+            raise StoreError(
+                f"{exc}; stopped with {stored} of {campaign.total_runs} runs stored (the same "
+                "command resumes)"
+            ) from None
+    return store
+
+
+def _fly_all(campaign, store, done, workers, scheduler, batch_size, batch_seconds, progress,
+             series_hz) -> None:
     todo = [r for r in range(campaign.total_runs) if r not in done]
     state = CampaignProgress(
         total=campaign.total_runs, done=len(done), failures=0, started_s=time.perf_counter(),
@@ -146,24 +185,67 @@ def run_campaign(
         state.done += 1
         state.failures += 0 if row.get("success") else 1
         if len(rows) >= batch_size or time.perf_counter() - last_write > batch_seconds:
-            store.write(rows, campaign.digest())
-            rows.clear()
+            batch = list(rows)
+            rows.clear()  # rows of a failed write are not stored: they are flown on resume
+            store.write(batch, campaign.digest())
             last_write = time.perf_counter()
         if progress is not None:
             progress(state)
 
-    try:
-        fly = functools.partial(fly_run, path, campaign.runs_per_cell, series_hz=series_hz)
-        if scheduler:
-            _run_dask(scheduler, fly, todo, collect)
-        elif (workers or 1) <= 1:
-            for run in todo:
-                collect(fly(run))
-        else:
-            _run_local(workers, fly, todo, collect)
-    finally:
-        store.write(rows, campaign.digest())
-    return store
+    def dead(run: int, reason: str) -> None:
+        collect(failed_row(campaign, run, reason))
+
+    fly = functools.partial(fly_run, path, campaign.runs_per_cell, series_hz=series_hz)
+    if scheduler:
+        _run_dask(scheduler, fly, todo, collect, dead)
+    elif (workers or 1) <= 1:
+        for run in todo:
+            collect(fly(run))
+    else:
+        _run_local(workers, fly, todo, collect, dead)
+    store.write(rows, campaign.digest())
+
+
+def _watch_parent(parent_pid: int) -> None:
+    """Exit this worker when the driver that started it is gone.
+
+    The kernel's parent-death signal covers a killed driver on Linux; the polling thread
+    covers the rest (the worker is reparented, so ``getppid`` changes).
+    """
+    import ctypes
+    import threading
+
+    from autoland.campaign.store import release_inherited
+
+    release_inherited()
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, 9, 0, 0, 0)  # PR_SET_PDEATHSIG = 1, SIGKILL = 9
+    if os.getppid() != parent_pid:  # the driver died before the signal was armed
+        os._exit(1)
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
+
+
+def _new_pool(workers: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(
+        max_workers=workers, initializer=_watch_parent, initargs=(os.getpid(),)
+    )
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Shut a pool down without waiting for its queued or running runs."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # no public handle
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in processes:
+        with contextlib.suppress(Exception):
+            proc.kill()
 
 
 def _run_local(
@@ -171,32 +253,69 @@ def _run_local(
     fly: Callable[[int], dict],
     todo: Iterable[int],
     collect: Callable[[dict], None],
+    dead: Callable[[int, str], None],
 ) -> None:
-    pending = list(todo)[::-1]
-    while pending:
-        try:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                in_flight = {}
-                while pending or in_flight:
-                    while pending and len(in_flight) < 4 * workers:  # bounded memory
-                        run = pending.pop()
-                        in_flight[pool.submit(fly, run)] = run
-                    finished, _ = wait(in_flight, return_when=FIRST_COMPLETED)
-                    for fut in finished:
-                        run = in_flight.pop(fut)
-                        collect(fut.result())
-        except BrokenProcessPool:
-            # A worker died (out of memory, a crash inside JSBSim): record the runs that were
-            # in flight as failed and go on with a fresh pool.
-            for run in in_flight.values():
-                collect(
-                    {
-                        "run": run,
-                        "success": False,
-                        "status": "failed",
-                        "reason": "worker process died",
-                    }
-                )
+    """Fly ``todo`` on a local process pool.
+
+    A worker that dies (killed, out of memory, a crash inside JSBSim) breaks the pool: the
+    runs it had not returned are flown again on a fresh pool. A run in flight during
+    ``_SHARED_POOL_DEATHS`` deaths is then flown alone, and recorded as failed only if its
+    own worker dies too.
+    """
+    queue = list(todo)
+    deaths: dict[int, int] = {}
+    while queue:
+        suspects = [r for r in queue if deaths.get(r, 0) >= _SHARED_POOL_DEATHS]
+        if suspects:
+            for run in suspects:
+                queue.remove(run)
+                if _fly_pool(1, fly, [run], collect):
+                    dead(run, "worker process died flying this run (alone, after "
+                              f"{deaths[run]} pool failures)")
+            continue
+        broken = _fly_pool(workers, fly, queue, collect)
+        for run in broken:
+            deaths[run] = deaths.get(run, 0) + 1
+        queue = sorted(broken) + queue
+
+
+def _fly_pool(
+    workers: int, fly: Callable[[int], dict], queue: list[int], collect: Callable[[dict], None]
+) -> list[int]:
+    """Fly runs from the front of ``queue`` (consumed) until it is empty or a worker dies;
+    the runs taken but not returned when one died."""
+    pool = _new_pool(workers)
+    in_flight: dict = {}
+    try:
+        while queue or in_flight:
+            while queue and len(in_flight) < 4 * workers:  # bounded memory
+                run = queue.pop(0)
+                try:
+                    in_flight[pool.submit(fly, run)] = run
+                except BrokenProcessPool:
+                    queue.insert(0, run)
+                    return _unreturned(in_flight, collect)
+            finished, _ = wait(in_flight, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                if isinstance(fut.exception(), BrokenProcessPool):
+                    return _unreturned(in_flight, collect)
+                in_flight.pop(fut)
+                collect(fut.result())
+        return []
+    finally:
+        _stop_pool(pool)
+
+
+def _unreturned(in_flight: dict, collect: Callable[[dict], None]) -> list[int]:
+    """Collect the finished runs of a broken pool; the runs to fly again."""
+    again = []
+    for fut, run in in_flight.items():
+        if fut.done() and not fut.cancelled() and fut.exception() is None:
+            collect(fut.result())
+        else:
+            again.append(run)
+    in_flight.clear()
+    return again
 
 
 def _run_dask(
@@ -204,6 +323,7 @@ def _run_dask(
     fly: Callable[[int], dict],
     todo: Iterable[int],
     collect: Callable[[dict], None],
+    dead: Callable[[int, str], None],
 ) -> None:
     try:
         from dask.distributed import Client, LocalCluster, as_completed
@@ -223,9 +343,16 @@ def _run_dask(
     else:
         client = Client(scheduler)
     try:
-        futures = client.map(fly, list(todo), pure=False)
+        todo = list(todo)
+        # Dask itself retries a task whose worker died, up to its allowed-failures setting.
+        futures = client.map(fly, todo, pure=False)
+        runs = {fut.key: run for fut, run in zip(futures, todo, strict=True)}
         for fut in as_completed(futures):
-            collect(fut.result())
+            exc = fut.exception()
+            if exc is not None:
+                dead(runs[fut.key], f"worker process died: {type(exc).__name__}: {exc}")
+            else:
+                collect(fut.result())
             fut.release()
     finally:
         client.close()

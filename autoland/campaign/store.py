@@ -1,31 +1,58 @@
 """Campaign results on disk: a Parquet dataset of part files, written only by the driver.
 
-``DIR/runs.parquet/part-NNNNNN.parquet``: one row per run, keyed by ``run``. A part is written
-to a temporary name and renamed, so a kill at any moment leaves whole parts only; resuming is
-``plan − done`` where done is the set of ``run`` values present. ``DIR/campaign.json`` records
-the campaign, its digest and the code version; a directory holding another campaign is
-refused rather than mixed.
+``DIR/runs.parquet/part-NNNNNN.parquet``: one row per run, keyed by ``run``, every part with
+the same schema (:func:`row_schema`: the run-summary fields of
+:mod:`autoland.sim.summary_schema`, the campaign columns and one ``input_<key>`` column per
+scenario key the campaign sets). A part is written to a temporary name and renamed, so a kill
+at any moment leaves whole parts only; resuming is ``plan − done`` where done is the set of
+``run`` values present. ``DIR/campaign.json`` records the campaign, its digest and the code
+version; a directory holding another campaign is refused rather than mixed.
+
+One writer at a time: the writer holds an exclusive ``flock`` on ``DIR/.lock`` (the kernel
+drops it when the process dies, so a killed run leaves no stale lock). Before anything is
+flown or reported, :meth:`ResultStore.check` reads ``campaign.json`` and every part, so a
+corrupt or stray file is one error naming it rather than a traceback after the work is done.
 """
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
 import math
 import os
+import re
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from autoland import __version__
+from autoland.sim.summary_schema import (
+    CAMPAIGN_FIELDS,
+    SUMMARY_FIELDS,
+    arrow_type,
+    coerce,
+)
 
 # ΔY/ΔZ profiles are resampled on this grid of X (distance from the threshold) [m], so that
 # envelopes over runs (the paper's Figure 4) need no per-run time series.
 PROFILE_X_M = np.arange(-3000.0, 0.0 + 1e-9, 25.0)
 
+_PART_NAME = re.compile(r"part-\d{6}\.parquet")
+_TMP_SUFFIX = ".tmp"
+
+# Lock files this process holds: a forked worker closes its copies (see release_inherited).
+_HELD_LOCKS: list[int] = []
+
 
 class StoreError(RuntimeError):
-    """The results directory cannot be used for this campaign."""
+    """The results directory cannot be used for this campaign (the message names the file)."""
+
+
+def _oserror(path: Path, exc: OSError) -> StoreError:
+    return StoreError(f"{path}: cannot write: {exc.strerror or exc}")
 
 
 class ResultStore:
@@ -34,10 +61,101 @@ class ResultStore:
     def __init__(self, root: str | Path):
         self.root = Path(root)
         self.parts = self.root / "runs.parquet"
+        self.columns: dict[str, str] | None = None
+        """Column -> kind of the rows this store writes (set by :meth:`open_for`)."""
+
+    # -- one writer -------------------------------------------------------------------------
+    @contextlib.contextmanager
+    def lock(self) -> Iterator[None]:
+        """Hold the directory for writing: an exclusive ``flock`` on ``DIR/.lock``.
+
+        Raises
+        ------
+        StoreError
+            When another process holds it, or the directory cannot be created or written.
+        """
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+            fd = os.open(self.root / ".lock", os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise _oserror(self.root, exc) from None
+        try:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "?"
+                raise StoreError(
+                    f"{self.root} is in use by another autoland run (pid {holder}); wait for it "
+                    "to finish or use another --out"
+                ) from None
+            try:
+                os.ftruncate(fd, 0)
+                os.pwrite(fd, str(os.getpid()).encode(), 0)
+            except OSError as exc:
+                raise _oserror(self.root / ".lock", exc) from None
+            _HELD_LOCKS.append(fd)
+            try:
+                yield
+            finally:
+                if fd in _HELD_LOCKS:
+                    _HELD_LOCKS.remove(fd)
+        finally:
+            os.close(fd)  # closing the last descriptor releases the lock
+
+    # -- integrity --------------------------------------------------------------------------
+    def check(self) -> set[int]:
+        """Read ``campaign.json`` and every part; the stored run indices.
+
+        Leftover ``*.tmp`` files (a part being written when a writer was killed) are ignored.
+
+        Raises
+        ------
+        StoreError
+            Naming the first file that is not JSON, not a readable part, a part of another
+            campaign, a stray file, or a run stored twice.
+        """
+        import pyarrow.parquet as pq
+
+        digest = None
+        if (self.root / "campaign.json").exists():
+            digest = self.campaign_meta().get("digest")
+        done: set[int] = set()
+        if not self.parts.exists():
+            return done
+        if not self.parts.is_dir():
+            raise StoreError(f"{self.parts}: expected a folder of part files")
+        for path in sorted(self.parts.iterdir()):
+            if path.name.endswith(_TMP_SUFFIX) and path.is_file():
+                continue
+            if not (_PART_NAME.fullmatch(path.name) and path.is_file()):
+                raise StoreError(
+                    f"{path}: stray file in a results folder (it holds only "
+                    "part-NNNNNN.parquet files); move it away"
+                )
+            try:
+                table = pq.read_table(path, columns=["run"])
+                meta = pq.read_schema(path).metadata or {}
+            except Exception as exc:  # pyarrow raises several types for a damaged file
+                raise StoreError(f"{path}: not a readable Parquet part ({exc})") from None
+            part_digest = meta.get(b"campaign_digest", b"").decode(errors="replace")
+            if digest is not None and part_digest != digest:
+                raise StoreError(
+                    f"{path}: a part of another campaign (digest {part_digest!r}, the folder's "
+                    f"is {digest!r}); move it away"
+                )
+            runs = table.column("run").to_pylist()
+            twice = done.intersection(runs) or (len(set(runs)) != len(runs))
+            if twice:
+                raise StoreError(f"{path}: stores a run that another part stores too")
+            done.update(runs)
+        return done
 
     # -- campaign identity ------------------------------------------------------------------
     def open_for(self, campaign) -> None:
-        """Create the directory for ``campaign`` or check that it holds the same campaign."""
+        """Create the directory for ``campaign`` or check that it holds the same campaign.
+
+        Removes leftover temporary parts (call it holding :meth:`lock`).
+        """
         meta_path = self.root / "campaign.json"
         meta = {
             "name": campaign.name,
@@ -47,47 +165,78 @@ class ResultStore:
             "campaign": campaign.raw,
             "source": str(campaign.source),
         }
-        if meta_path.is_file():
-            old = json.loads(meta_path.read_text())
+        if meta_path.exists():
+            old = self.campaign_meta()
             if old.get("digest") != meta["digest"]:
                 raise StoreError(
                     f"{self.root} holds results of a different campaign definition "
                     f"({old.get('name')!r}, digest {old.get('digest')}); use another --out"
                 )
             meta["runs_per_cell"] = max(campaign.runs_per_cell, old.get("runs_per_cell", 0))
-        self.parts.mkdir(parents=True, exist_ok=True)
         tmp = meta_path.with_suffix(".json.tmp")
-        tmp.write_text(json.dumps(meta, indent=2, default=str))
-        os.replace(tmp, meta_path)
+        try:
+            self.parts.mkdir(parents=True, exist_ok=True)
+            for stale in self.parts.glob(f"*{_TMP_SUFFIX}"):
+                stale.unlink()
+            tmp.write_text(json.dumps(meta, indent=2, default=str))
+            os.replace(tmp, meta_path)
+        except OSError as exc:
+            raise _oserror(meta_path, exc) from None
+        self.columns = stored_columns(campaign.input_kinds())
 
     def campaign_meta(self) -> dict:
+        """The parsed ``campaign.json``.
+
+        Raises
+        ------
+        StoreError
+            When it is missing, unreadable, not JSON or not a campaign record.
+        """
         path = self.root / "campaign.json"
         if not path.is_file():
             raise StoreError(f"{self.root} is not a campaign results directory (no campaign.json)")
-        return json.loads(path.read_text())
+        try:
+            meta = json.loads(path.read_text())
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise StoreError(f"{path}: not a readable campaign record ({exc})") from None
+        if not (
+            isinstance(meta, dict)
+            and isinstance(meta.get("digest"), str)
+            and isinstance(meta.get("campaign"), dict)
+        ):
+            raise StoreError(f"{path}: not a campaign record (expected a JSON object with "
+                             "'digest' and 'campaign')")
+        return meta
 
     # -- rows -------------------------------------------------------------------------------
     def done_runs(self) -> set[int]:
         """Run indices already stored (reads only the ``run`` column)."""
-        import pyarrow.parquet as pq
-
-        done: set[int] = set()
-        for part in sorted(self.parts.glob("part-*.parquet")):
-            done.update(pq.read_table(part, columns=["run"]).column("run").to_pylist())
-        return done
+        return self.check()
 
     def _next_part_index(self) -> int:
-        indices = [int(p.stem.split("-")[1]) for p in self.parts.glob("part-*.parquet")]
+        indices = [int(p.name[5:11]) for p in self.parts.iterdir() if _PART_NAME.fullmatch(p.name)]
         return max(indices, default=-1) + 1
 
     def write(self, rows: list[dict[str, Any]], digest: str) -> Path | None:
-        """Write one part atomically. Returns its path (None for no rows)."""
+        """Write one part atomically, every row with every column. Returns its path (None for
+        no rows).
+
+        Raises
+        ------
+        StoreError
+            When the part cannot be written (the parts written before stay).
+        ValueError
+            For a row with a key that has no column (see :func:`conform`).
+        """
         if not rows:
             return None
+        if self.columns is None:
+            raise RuntimeError("ResultStore.write before open_for")
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        table = pa.Table.from_pylist([_normalise(r) for r in rows])
+        schema = row_schema_from_columns(self.columns)
+        table = pa.Table.from_pylist([conform(r, self.columns) for r in rows], schema=schema)
         table = table.replace_schema_metadata(
             {
                 "campaign_digest": digest,
@@ -96,9 +245,14 @@ class ResultStore:
             }
         )
         path = self.parts / f"part-{self._next_part_index():06d}.parquet"
-        tmp = path.with_name(path.name + ".tmp")
-        pq.write_table(table, tmp)
-        os.replace(tmp, path)
+        tmp = path.with_name(path.name + _TMP_SUFFIX)
+        try:
+            pq.write_table(table, tmp)
+            os.replace(tmp, path)
+        except OSError as exc:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+            raise _oserror(path, exc) from None
         return path
 
     def write_series(self, run: int, series: dict[str, np.ndarray]) -> Path:
@@ -107,11 +261,16 @@ class ResultStore:
         import pyarrow.parquet as pq
 
         folder = self.root / "series"
-        folder.mkdir(parents=True, exist_ok=True)
         path = folder / f"run-{run:06d}.parquet"
-        tmp = path.with_name(path.name + ".tmp")
-        pq.write_table(pa.table({k: np.asarray(v) for k, v in series.items()}), tmp)
-        os.replace(tmp, path)
+        tmp = path.with_name(path.name + _TMP_SUFFIX)
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            pq.write_table(pa.table({k: np.asarray(v) for k, v in series.items()}), tmp)
+            os.replace(tmp, path)
+        except OSError as exc:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+            raise _oserror(path, exc) from None
         return path
 
     def read(self, columns: list[str] | None = None):
@@ -122,13 +281,13 @@ class ResultStore:
 
         if columns is not None and "run" not in columns:
             columns = ["run", *columns]  # the key orders and de-duplicates the rows
-        parts = sorted(self.parts.glob("part-*.parquet"))
+        parts = sorted(p for p in self.parts.glob("part-*.parquet") if _PART_NAME.fullmatch(p.name))
         if not parts:
             return pa.table({"run": pa.array([], pa.int64())})
         tables = []
         for part in parts:
-            # A column a part does not have (a key some runs never write) is left out of that
-            # part and comes back as nulls when the parts are concatenated.
+            # A column a part does not have (a store written before a field existed) is left
+            # out of that part and comes back as nulls when the parts are concatenated.
             cols = columns
             if columns is not None:
                 names = set(pq.read_schema(part).names)
@@ -142,44 +301,68 @@ class ResultStore:
         return table.filter(pa.array(keep))
 
 
-# Columns whose type must be the same in every part, whatever a run returned.
-_FLOAT_KEYS = {
-    "touchdown_x_m",
-    "touchdown_z_m",
-    "touchdown_sink_rate_m_s",
-    "touchdown_airspeed_m_s",
-    "touchdown_bank_deg",
-    "touchdown_pitch_deg",
-    "touchdown_heading_error_deg",
-    "aim_point_x_m",
-    "touchdown_sideslip_deg",
-    "gate_height_m",
-    "gate_dy_m",
-    "gate_dz_m",
-    "max_abs_dy_m",
-    "max_abs_dz_m",
-    "stop_x_m",
-    "sim_time_s",
-    "wall_time_s",
-    "runway_heading_deg",
-    "wind_speed_m_s",
-    "wind_from_deg_true",
-}
+def stored_columns(input_kinds: dict[str, str]) -> dict[str, str]:
+    """Column name -> field kind of a campaign's rows (``json`` fields as ``<name>_json``).
+
+    Parameters
+    ----------
+    input_kinds : dict
+        Scenario key -> kind (``float`` or ``str``) of each input the campaign sets.
+    """
+    cols = {name: f.kind for name, f in CAMPAIGN_FIELDS.items()}
+    for name, f in SUMMARY_FIELDS.items():
+        cols[f"{name}_json" if f.kind == "json" else name] = f.kind
+    for key in sorted(input_kinds):
+        cols[f"input_{key}"] = input_kinds[key]
+    return cols
 
 
-def _normalise(row: dict[str, Any]) -> dict[str, Any]:
+def row_schema(input_kinds: dict[str, str]):
+    """The pyarrow schema of a campaign's rows (see :func:`stored_columns`)."""
+    return row_schema_from_columns(stored_columns(input_kinds))
+
+
+def row_schema_from_columns(columns: dict[str, str]):
+    """The pyarrow schema of rows with ``columns`` (name -> field kind)."""
+    import pyarrow as pa
+
+    return pa.schema([pa.field(name, arrow_type(kind)) for name, kind in columns.items()])
+
+
+def conform(row: dict[str, Any], columns: dict[str, str]) -> dict[str, Any]:
+    """``row`` with exactly ``columns``: defaults where missing, values coerced to their kind.
+
+    Raises
+    ------
+    ValueError
+        For a key that has no column (a summary key without a schema entry) or a value that
+        cannot be of its column's kind.
+    """
+    unknown = sorted(set(row) - set(columns))
+    if unknown:
+        raise ValueError(
+            f"run {row.get('run')}: keys without a column in the run schema: {', '.join(unknown)}"
+        )
     out = {}
-    for key, value in row.items():
-        if key in _FLOAT_KEYS or (
-            key.startswith("input_")
-            and isinstance(value, (int, float))
-            and not isinstance(value, bool)
-        ):
-            out[key] = math.nan if value is None else float(value)
-        elif isinstance(value, np.generic):
-            out[key] = value.item()
-        elif isinstance(value, np.ndarray):
-            out[key] = value.astype(float).tolist()
+    for name, kind in columns.items():
+        if name in row:
+            try:
+                out[name] = coerce(kind, row[name])
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"run {row.get('run')}: column {name!r}: {exc}") from None
+        elif name.endswith("_json") and kind == "json":
+            out[name] = "[]"
+        elif name.startswith("input_"):
+            out[name] = math.nan if kind == "float" else None
         else:
-            out[key] = value
+            field = CAMPAIGN_FIELDS.get(name) or SUMMARY_FIELDS[name]
+            out[name] = field.default()
     return out
+
+
+def release_inherited() -> None:
+    """Close this process's copies of the driver's lock files (called in forked workers), so
+    that only the driver holds the results directory."""
+    while _HELD_LOCKS:
+        with contextlib.suppress(OSError):
+            os.close(_HELD_LOCKS.pop())
