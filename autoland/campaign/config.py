@@ -45,7 +45,7 @@ from autoland.flight.model import ApproachStart
 from autoland.flight.profile import load_profile
 from autoland.flight.runway import Runway
 from autoland.rng import module_rngs, run_seed_sequence
-from autoland.sim.scenario import Scenario, TurbulenceSpec
+from autoland.sim.scenario import SCENARIO_DEFAULTS, Scenario, TurbulenceSpec
 from autoland.sim.vision import VisionConfig
 
 
@@ -212,40 +212,41 @@ class Campaign:
 
 
 def scenario_from_inputs(v: dict[str, Any], seed: int, run: int | None) -> Scenario:
-    """Build the Scenario a set of campaign inputs describes."""
+    """Build the Scenario a set of campaign inputs describes (unset keys take
+    :data:`~autoland.sim.scenario.SCENARIO_DEFAULTS`)."""
+    v = {**SCENARIO_DEFAULTS, **v}
     sigma = v.get("turbulence_sigma_m_s")
     if sigma is not None:
-        turb = TurbulenceSpec(
-            sigma_m_s=float(sigma), length_m=float(v.get("turbulence_length_m", 300.0))
-        )
+        turb = TurbulenceSpec(sigma_m_s=float(sigma), length_m=float(v["turbulence_length_m"]))
     else:
-        turb = TurbulenceSpec(preset=v.get("turbulence"))
-    heading = float(v.get("runway_heading_deg", 90.0))
+        turb = TurbulenceSpec(preset=v["turbulence"])
+    heading = float(v["runway_heading_deg"])
+    wind_from = v["wind_from_deg_true"]
     return Scenario(
-        aircraft=v.get("aircraft", "autoland-uav"),
+        aircraft=v["aircraft"],
         runway=Runway(heading_deg=heading),
         start=ApproachStart(
-            distance_m=float(v.get("start_distance_m", 2000.0)),
-            height_offset_m=float(v.get("height_offset_m", 0.0)),
-            lateral_offset_m=float(v.get("lateral_offset_m", 0.0)),
-            airspeed_m_s=v.get("airspeed_m_s"),
-            heading_error_rad=math.radians(float(v.get("heading_error_deg", 0.0))),
+            distance_m=float(v["start_distance_m"]),
+            height_offset_m=float(v["height_offset_m"]),
+            lateral_offset_m=float(v["lateral_offset_m"]),
+            airspeed_m_s=v["airspeed_m_s"],
+            heading_error_rad=math.radians(float(v["heading_error_deg"])),
         ),
-        wind_speed_m_s=max(float(v.get("wind_speed_m_s", 0.0)), 0.0),
-        wind_from_deg_true=float(v.get("wind_from_deg_true", (heading + 90.0) % 360.0)),
+        wind_speed_m_s=max(float(v["wind_speed_m_s"]), 0.0),
+        wind_from_deg_true=None if wind_from is None else float(wind_from),
         turbulence=turb,
-        navigator=v.get("navigator", "truth"),
+        navigator=v["navigator"],
         vision=VisionConfig(
-            constellation=v.get("constellation", "paper-3"),
-            visibility_m=float(v.get("visibility_m", 10000.0)),
-            illumination=v.get("illumination", "day"),
-            power=v.get("beacon_power", "fixed"),
-            fidelity=v.get("vision_fidelity", "analytic"),
-            latency_s=float(v.get("camera_latency_s", VisionConfig.latency_s)),
+            constellation=v["constellation"],
+            visibility_m=float(v["visibility_m"]),
+            illumination=v["illumination"],
+            power=v["beacon_power"],
+            fidelity=v["vision_fidelity"],
+            latency_s=float(v["camera_latency_s"]),
         ),
         seed=seed,
         run_index=run,
-        max_time_s=float(v.get("max_time_s", 600.0)),
+        max_time_s=float(v["max_time_s"]),
         nav_options=_nav_options(v),
     )
 
@@ -253,14 +254,14 @@ def scenario_from_inputs(v: dict[str, Any], seed: int, run: int | None) -> Scena
 def _nav_options(v: dict[str, Any]) -> dict[str, Any]:
     """The navigator options a campaign's inputs set: a GPS fault schedule (the dict form
     :func:`autoland.nav.faults.parse_gps_fault` reads), starting at t = 0 unless a time, a
-    height or a distance is given (the first reached)."""
-    kind = v.get("gps_fault", "none")
+    height or a distance is given (the first reached). ``v`` has every default set."""
+    kind = v["gps_fault"]
     if kind == "none":
         return {}
     start = {field_: float(v[key]) for key, field_ in _FAULT_START_KEYS.items() if key in v}
     fault = {"gps_fault": kind, "start": start or {"time_s": 0.0},
-             "rate_m_s": float(v.get("gps_spoof_rate_m_s", 2.0)),
-             "direction": v.get("gps_spoof_direction", "lateral")}
+             "rate_m_s": float(v["gps_spoof_rate_m_s"]),
+             "direction": v["gps_spoof_direction"]}
     return {"faults": fault}
 
 

@@ -10,6 +10,7 @@ import click
 from autoland.flight.model import ApproachStart
 from autoland.flight.profile import ProfileError, load_profile, profile_names
 from autoland.flight.runway import Runway
+from autoland.sim.scenario import SCENARIO_DEFAULTS as D
 from autoland.sim.scenario import Scenario, TurbulenceSpec
 
 
@@ -39,7 +40,7 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
 @click.command()
 @click.option(
     "--aircraft",
-    default="autoland-uav",
+    default=D["aircraft"],
     show_default=True,
     help="Airframe profile name (see aircraft/profiles) or a profile TOML path.",
 )
@@ -47,7 +48,7 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
     "--wind-speed",
     "wind_speed",
     type=float,
-    default=0.0,
+    default=D["wind_speed_m_s"],
     show_default=True,
     help="Steady wind speed [m/s].",
 )
@@ -62,21 +63,21 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
 @click.option(
     "--start-distance",
     type=float,
-    default=2000.0,
+    default=D["start_distance_m"],
     show_default=True,
     help="Start distance before the threshold [m].",
 )
 @click.option(
     "--height-offset",
     type=float,
-    default=0.0,
+    default=D["height_offset_m"],
     show_default=True,
     help="Start height above the glide path [m].",
 )
 @click.option(
     "--lateral-offset",
     type=float,
-    default=0.0,
+    default=D["lateral_offset_m"],
     show_default=True,
     help="Start offset right of the centreline [m].",
 )
@@ -92,7 +93,7 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
     "--nav",
     "navigator",
     type=click.Choice(["truth", "noisy", "gps-ins", "vision-ins", "vision-gps-ins"]),
-    default="truth",
+    default=D["navigator"],
     show_default=True,
     help="Navigator: truth, noisy truth, or the filter on GPS and/or vision fixes.",
 )
@@ -100,28 +101,28 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
     "--visibility",
     "visibility_m",
     type=float,
-    default=10000.0,
+    default=D["visibility_m"],
     show_default=True,
     help="Meteorological visibility [m] (vision navigators).",
 )
 @click.option(
     "--illumination",
     type=click.Choice(["day", "dusk", "night"]),
-    default="day",
+    default=D["illumination"],
     show_default=True,
     help="Ground illumination (vision navigators).",
 )
 @click.option(
     "--power",
     "beacon_power",
-    default="fixed",
+    default=D["beacon_power"],
     show_default=True,
     help="Beacon power: fixed (the constellation's), auto (the power law) or watts.",
 )
 @click.option(
     "--beacons",
     "constellation",
-    default="paper-3",
+    default=D["constellation"],
     show_default=True,
     help="Beacon constellation preset or TOML file.",
 )
@@ -129,21 +130,21 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
     "--camera-latency",
     "camera_latency",
     type=click.FloatRange(0.0, 0.2),
-    default=0.03,
+    default=D["camera_latency_s"],
     show_default=True,
     help="Seconds from exposure to the fix reaching the navigator.",
 )
 @click.option(
     "--vision-fidelity",
     type=click.Choice(["pixels", "analytic"]),
-    default="pixels",
+    default=D["vision_fidelity"],
     show_default=True,
     help="Render frames and detect, or the analytic shortcut.",
 )
 @click.option(
     "--gps-fault",
     type=click.Choice(["none", "jam", "spoof"]),
-    default="none",
+    default=D["gps_fault"],
     show_default=True,
     help="GPS fault for the GPS navigators.",
 )
@@ -156,14 +157,14 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
 @click.option(
     "--spoof-rate",
     type=float,
-    default=2.0,
+    default=D["gps_spoof_rate_m_s"],
     show_default=True,
     help="Walk rate of a GPS spoof [m/s].",
 )
 @click.option(
     "--runway-heading",
     type=float,
-    default=90.0,
+    default=D["runway_heading_deg"],
     show_default=True,
     help="Runway true heading [deg].",
 )
@@ -238,8 +239,6 @@ def cli(
         raise click.BadParameter(
             f"{wind_speed} m/s: expected 0 to 40 m/s", param_hint="--wind-speed"
         )
-    if wind_from is None:
-        wind_from = (runway_heading + 90.0) % 360.0
     turb = _check_turbulence(turbulence, sigma, length)
     ap = profile.approach
     min_height = 5.0 * ap.gear_height_m + 5.0

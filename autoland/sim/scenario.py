@@ -1,15 +1,68 @@
-"""A scenario: everything one run needs, as plain data (what a campaign disperses)."""
+"""A scenario: everything one run needs, as plain data (what a campaign disperses).
+
+:data:`SCENARIO_DEFAULTS` is the one set of defaults: ``Scenario()``, ``autoland fly`` and a
+campaign's unset keys all read it (the vision and runway values come from
+:class:`~autoland.sim.vision.VisionConfig` and :class:`~autoland.flight.runway.Runway`).
+"""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from autoland.flight.model import ApproachStart
 from autoland.flight.runway import Runway
 from autoland.sim.vision import VisionConfig
+
+SCENARIO_DEFAULTS: dict[str, Any] = {
+    "aircraft": "autoland-uav",
+    "navigator": "truth",
+    "start_distance_m": 2000.0,
+    "height_offset_m": 0.0,
+    "lateral_offset_m": 0.0,
+    "heading_error_deg": 0.0,
+    "airspeed_m_s": None,  # the profile's approach speed
+    "wind_speed_m_s": 0.0,
+    "wind_from_deg_true": None,  # across the runway from the right: see default_wind_from_deg
+    "runway_heading_deg": Runway.heading_deg,
+    "turbulence": None,  # calm air (a preset name, or "none")
+    "turbulence_length_m": 300.0,  # with a Dryden sigma given directly
+    "visibility_m": VisionConfig.visibility_m,
+    "illumination": VisionConfig.illumination,
+    "beacon_power": VisionConfig.power,
+    "constellation": VisionConfig.constellation,
+    "vision_fidelity": VisionConfig.fidelity,
+    "camera_latency_s": VisionConfig.latency_s,
+    "max_time_s": 600.0,
+    "gps_fault": "none",
+    "gps_spoof_rate_m_s": 2.0,
+    "gps_spoof_direction": "lateral",
+}
+"""Default of every scenario parameter a campaign or ``autoland fly`` can set (SI units, the
+unit in the key's name)."""
+
+
+def default_wind_from_deg(runway_heading_deg: float) -> float:
+    """The default wind direction: straight across the runway from the right.
+
+    Parameters
+    ----------
+    runway_heading_deg : float
+        Runway true heading [deg].
+
+    Returns
+    -------
+    float
+        Direction the wind blows from [deg true], in [0, 360).
+    """
+    return (runway_heading_deg + 90.0) % 360.0
+
+
+def _default_start() -> ApproachStart:
+    return ApproachStart(distance_m=SCENARIO_DEFAULTS["start_distance_m"])
 
 
 @dataclass(frozen=True)
@@ -52,8 +105,9 @@ class Scenario:
     start : ApproachStart
     wind_speed_m_s : float
         Steady wind speed [m/s].
-    wind_from_deg_true : float
-        Meteorological direction the wind blows FROM [deg true].
+    wind_from_deg_true : float or None
+        Meteorological direction the wind blows FROM [deg true]; None: across the runway
+        from the right (:func:`default_wind_from_deg`).
     turbulence : TurbulenceSpec
     navigator : str
         ``truth``, ``noisy``, ``gps-ins``, ``vision-ins`` (GPS-denied) or ``vision-gps-ins``.
@@ -72,20 +126,27 @@ class Scenario:
         Controller runs every this many FDM steps (120 Hz / 2 = 60 Hz ≥ 50 Hz).
     """
 
-    aircraft: str = "autoland-uav"
+    aircraft: str = SCENARIO_DEFAULTS["aircraft"]
     runway: Runway = field(default_factory=Runway)
-    start: ApproachStart = field(default_factory=ApproachStart)
-    wind_speed_m_s: float = 0.0
-    wind_from_deg_true: float = 0.0
+    start: ApproachStart = field(default_factory=_default_start)
+    wind_speed_m_s: float = SCENARIO_DEFAULTS["wind_speed_m_s"]
+    wind_from_deg_true: float | None = None
     turbulence: TurbulenceSpec = field(default_factory=TurbulenceSpec)
-    navigator: str = "truth"
+    navigator: str = SCENARIO_DEFAULTS["navigator"]
     nav_options: dict = field(default_factory=dict)
     vision: VisionConfig = field(default_factory=VisionConfig)
     seed: int = 0
     run_index: int | None = None
-    max_time_s: float = 600.0
+    max_time_s: float = SCENARIO_DEFAULTS["max_time_s"]
     fdm_rate_hz: float = 120.0
     controller_divisor: int = 2
+
+    def __post_init__(self) -> None:
+        if self.wind_from_deg_true is None:
+            # frozen: the default direction depends on the runway, so it is set here
+            object.__setattr__(
+                self, "wind_from_deg_true", default_wind_from_deg(self.runway.heading_deg)
+            )
 
     def wind_runway_m_s(self) -> np.ndarray:
         """Steady wind as the air's velocity in the runway frame [m/s].
