@@ -15,12 +15,12 @@ from autoland.campaign.store import ResultStore, StoreError
 def _load(campaign_file: str, runs: int | None):
     try:
         campaign = load_campaign(campaign_file)
+        if runs is not None:
+            campaign = campaign.with_runs(runs)
     except FileNotFoundError as exc:
         raise click.BadParameter(str(exc), param_hint="CAMPAIGN") from None
     except CampaignError as exc:
         raise click.UsageError(str(exc)) from None
-    if runs is not None:
-        campaign = campaign.with_runs(runs)
     return campaign
 
 
@@ -72,7 +72,7 @@ def run_cmd(
     workers = workers or os.cpu_count() or 1
     where = f"Dask scheduler {scheduler}" if scheduler else f"{workers} local worker(s)"
     click.echo(
-        f"{campaign.name}: {campaign.total_runs} runs ({len(campaign.cells)} cell(s) × "
+        f"{campaign.name}: {campaign.total_runs} runs ({campaign.n_cells} cell(s) × "
         f"{campaign.runs_per_cell}) on {where} → {out}"
     )
     try:

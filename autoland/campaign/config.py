@@ -33,6 +33,7 @@ import hashlib
 import itertools
 import json
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -45,7 +46,7 @@ from autoland.flight.model import ApproachStart
 from autoland.flight.profile import load_profile
 from autoland.flight.runway import Runway
 from autoland.rng import module_rngs, run_seed_sequence
-from autoland.sim.scenario import SCENARIO_DEFAULTS, Scenario, TurbulenceSpec
+from autoland.sim.scenario import SCENARIO_DEFAULTS, SCENARIO_RANGES, Scenario, TurbulenceSpec
 from autoland.sim.vision import VisionConfig
 
 
@@ -145,8 +146,25 @@ class Campaign:
         return [dict(cell, **p) for cell in (self.explicit_cells or ({},)) for p in product]
 
     @property
+    def n_cells(self) -> int:
+        """Number of sweep cells (computed, not built)."""
+        return max(len(self.explicit_cells), 1) * math.prod(len(v) for v in self.sweep.values())
+
+    def cell(self, index: int) -> dict[str, Any]:
+        """Cell ``index`` of :attr:`cells`, built alone (a large sweep is never listed)."""
+        product_size = math.prod(len(v) for v in self.sweep.values())
+        explicit, rest = divmod(index, product_size)
+        combo: dict[str, Any] = {}
+        for key in reversed(list(self.sweep)):  # the last axis varies fastest
+            rest, i = divmod(rest, len(self.sweep[key]))
+            combo[key] = self.sweep[key][i]
+        cell = dict(self.explicit_cells[explicit]) if self.explicit_cells else {}
+        cell.update((k, combo[k]) for k in self.sweep)
+        return cell
+
+    @property
     def total_runs(self) -> int:
-        return self.runs_per_cell * len(self.cells)
+        return self.runs_per_cell * self.n_cells
 
     def input_kinds(self) -> dict[str, str]:
         """Scenario key -> stored kind (``float`` or ``str``) of every input this campaign sets
@@ -166,6 +184,20 @@ class Campaign:
         }
 
     def with_runs(self, runs_per_cell: int) -> Campaign:
+        """This campaign with ``runs_per_cell`` runs in each cell.
+
+        Raises
+        ------
+        CampaignError
+            When the runs in all would exceed the maxima.
+        """
+        if not 1 <= runs_per_cell <= MAX_RUNS_PER_CELL or (
+            runs_per_cell * self.n_cells > MAX_TOTAL_RUNS
+        ):
+            raise CampaignError(
+                f"{self.source}: {runs_per_cell} runs per cell × {self.n_cells} cells; expected "
+                f"1 to {MAX_RUNS_PER_CELL} per cell and at most {MAX_TOTAL_RUNS} in all"
+            )
         return Campaign(
             self.name,
             self.description,
@@ -197,9 +229,9 @@ class Campaign:
             raise IndexError(f"run {run}: the campaign has runs 0..{self.total_runs - 1}")
         # Cells interleave (run r is in cell r mod n_cells), so adding runs adds replicates
         # and never moves an existing run to another cell.
-        cell_index = run % len(self.cells)
+        cell_index = run % self.n_cells
         values = dict(self.base)
-        values.update(self.cells[cell_index])
+        values.update(self.cell(cell_index))
         rng = module_rngs(run_seed_sequence(self.seed, run))["dispersion"]
         for key in sorted(self.dispersions):  # sorted: the draw order is fixed
             draw = self.dispersions[key].draw(rng)
@@ -269,7 +301,42 @@ def _err(path, key, expected) -> CampaignError:
     return CampaignError(f"{path}: key {key!r}: expected {expected}")
 
 
+_CHOICES = {
+    "navigator": ("truth", "noisy", "gps-ins", "vision-ins", "vision-gps-ins"),
+    "illumination": ("day", "dusk", "night"),
+    "vision_fidelity": ("pixels", "analytic"),
+    "gps_fault": ("none", "jam", "spoof"),
+    "gps_spoof_direction": ("along", "lateral", "up"),
+}
+_REFERENCES = {"aircraft": "aircraft", "constellation": "beacons", "turbulence": "turbulence"}
+"""Keys that name a preset (in this data folder) or a TOML file."""
+_SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,99}")
+_REFERENCE_HELP = ("a preset name (letters, digits, '_', '-', '.', '+'; no '..') or the path "
+                   "of an existing .toml file")
+MAX_RUNS_PER_CELL = 1_000_000
+MAX_CELLS = 100_000
+MAX_TOTAL_RUNS = 10_000_000
+MAX_AXIS_VALUES = 10_000
+MAX_FILE_BYTES = 1 << 20
+_MAX_KEY_DOTS = 16
+_MAX_DEPTH = 12
+_NORMAL_REACH_SD = 4.0
+"""A normal dispersion's draws are checked against the key's range out to this many sd (a
+draw beyond it, 6e-5 of them, is flown and fails as a recorded run)."""
+
+
+def safe_name(text: Any) -> bool:
+    """Whether ``text`` is a name usable as a folder name and a preset name."""
+    return isinstance(text, str) and bool(_SAFE_NAME.fullmatch(text)) and ".." not in text
+
+
+def _range_help(key: str) -> str:
+    low, high, unit = SCENARIO_RANGES[key]
+    return f"{low:g} to {high:g} {unit}"
+
+
 def _check_value(path, where, key, value) -> None:
+    """Check one value of scenario key ``key`` (type, choices, range, reference)."""
     if key not in SCENARIO_KEYS:
         raise CampaignError(
             f"{path}: unknown key {where}.{key}; accepted: {', '.join(sorted(SCENARIO_KEYS))}"
@@ -277,49 +344,98 @@ def _check_value(path, where, key, value) -> None:
     kind, help_ = SCENARIO_KEYS[key]
     if isinstance(value, bool) or not isinstance(value, kind):
         raise _err(path, f"{where}.{key}", help_)
-    if isinstance(value, float) and not math.isfinite(value):
-        raise _err(path, f"{where}.{key}", help_)
-    bad = (
-        (key == "start_distance_m" and not 100.0 <= value <= 20000.0)
-        or (key == "wind_speed_m_s" and not 0.0 <= value <= 40.0)
-        or (key == "turbulence_sigma_m_s" and value < 0)
-        or (key == "camera_latency_s" and not 0.0 <= value <= 0.2)
-        or (key in ("turbulence_length_m", "visibility_m", "max_time_s") and value <= 0)
-        or (key == "navigator"
-            and value not in ("truth", "noisy", "gps-ins", "vision-ins", "vision-gps-ins"))
-        or (key == "illumination" and value not in ("day", "dusk", "night"))
-        or (key == "vision_fidelity" and value not in ("pixels", "analytic"))
-        or (key == "beacon_power" and isinstance(value, str) and value not in ("fixed", "auto"))
-        or (key == "beacon_power" and not isinstance(value, str) and value < 0)
-        or (key == "gps_fault" and value not in ("none", "jam", "spoof"))
-        or (key == "gps_spoof_direction" and value not in ("along", "lateral", "up"))
-        or (key in _FAULT_START_KEYS or key == "gps_spoof_rate_m_s") and value < 0
-    )
-    if bad:
+    if isinstance(value, (int, float)):
+        if key not in SCENARIO_RANGES:
+            raise _err(path, f"{where}.{key}", help_)
+        if not (math.isfinite(value) and SCENARIO_RANGES[key][0] <= value
+                <= SCENARIO_RANGES[key][1]):
+            raise _err(path, f"{where}.{key}", f"{_range_help(key)}, got {value!r}")
+        return
+    if key in _CHOICES and value not in _CHOICES[key]:
+        raise _err(path, f"{where}.{key}", f"one of {', '.join(_CHOICES[key])}, got {value!r}")
+    if key == "beacon_power" and value not in ("fixed", "auto"):
         raise _err(path, f"{where}.{key}", help_ + f", got {value!r}")
+    if key in _REFERENCES and not (
+        safe_name(value) or (value.endswith(".toml") and Path(value).is_file())
+    ):
+        raise _err(path, f"{where}.{key}", f"{_REFERENCE_HELP}, got {value[:60]!r}")
+
+
+def _check_number(path, where, value, what: str, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, _NUM) or not math.isfinite(value) or (
+        positive and value <= 0
+    ):
+        raise _err(path, where, what)
+    return float(value)
 
 
 def resolve_campaign_path(name_or_path: str | Path) -> Path:
     path = Path(name_or_path)
     if path.is_file():
         return path
-    candidate = data_dir("campaigns") / f"{name_or_path}.toml"
-    if candidate.is_file():
-        return candidate
+    if safe_name(str(name_or_path)):
+        candidate = data_dir("campaigns") / f"{name_or_path}.toml"
+        if candidate.is_file():
+            return candidate
     known = ", ".join(sorted(p.stem for p in data_dir("campaigns").glob("*.toml")))
-    raise FileNotFoundError(f"no campaign file {str(name_or_path)!r}; shipped: {known}")
+    raise FileNotFoundError(f"no campaign file {str(name_or_path)[:200]!r}; shipped: {known}")
+
+
+def _depth(value: Any) -> int:
+    """Nesting depth of parsed TOML (iterative: a deep file cannot exhaust the stack)."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        item, depth = stack.pop()
+        deepest = max(deepest, depth)
+        if depth > _MAX_DEPTH:
+            break
+        children = item.values() if isinstance(item, dict) else item if isinstance(
+            item, list) else ()
+        stack.extend((child, depth + 1) for child in children)
+    return deepest
+
+
+def read_toml(path: Path, error: type[ValueError] = ValueError) -> dict[str, Any]:
+    """Parse a TOML file with bounds on what it may hold, so that no file can hang the parser
+    or exhaust memory or the stack: at most 1 MiB, dotted keys of at most 16 parts, nesting at
+    most 12 deep.
+
+    Raises
+    ------
+    error
+        With a message naming the file and what is wrong.
+    """
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise error(f"{path}: cannot read: {exc.strerror or exc}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise error(f"{path}: {len(data)} bytes; expected at most {MAX_FILE_BYTES} (1 MiB)")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    for number, line in enumerate(text.splitlines(), 1):
+        key = line.strip()
+        key = key[: key.find("]") + 1] if key.startswith("[") else key.split("=", 1)[0]
+        if key.count(".") > _MAX_KEY_DOTS:
+            raise error(f"{path}: line {number}: a key of more than {_MAX_KEY_DOTS + 1} dotted "
+                        "parts; expected a shallow table")
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{path}: not valid TOML: {exc}") from None
+    except (RecursionError, MemoryError):
+        raise error(f"{path}: nested too deeply; expected at most {_MAX_DEPTH} levels") from None
+    if _depth(raw) > _MAX_DEPTH:
+        raise error(f"{path}: nested too deeply; expected at most {_MAX_DEPTH} levels")
+    return raw
 
 
 def load_campaign(name_or_path: str | Path) -> Campaign:
     """Load and validate a campaign file (path, or name of a shipped one)."""
     path = resolve_campaign_path(name_or_path)
-    try:
-        raw = tomllib.loads(path.read_text())
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CampaignError(f"{path}: cannot read: {exc}") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise CampaignError(f"{path}: not valid TOML: {exc}") from exc
-    return campaign_from_raw(raw, path)
+    return campaign_from_raw(read_toml(path, CampaignError), path)
 
 
 def sweep_axes(raw: dict[str, Any]) -> dict[str, list]:
@@ -336,64 +452,149 @@ def sweep_axes(raw: dict[str, Any]) -> dict[str, list]:
     return axes
 
 
+def _table(path, raw, key) -> dict:
+    value = raw.get(key, {})
+    if not isinstance(value, dict):
+        raise _err(path, key, f"a table ([{key}] in TOML), got {type(value).__name__}")
+    return value
+
+
+def _dispersion(path, key, spec) -> Dispersion:
+    where = f"dispersions.{key}"
+    if key not in SCENARIO_KEYS:
+        raise CampaignError(
+            f"{path}: unknown key {where}; accepted: {', '.join(sorted(SCENARIO_KEYS))}"
+        )
+    dist = spec.get("dist") if isinstance(spec, dict) else None
+    if not isinstance(dist, str) or dist not in _DISTS:
+        raise _err(path, where, f"a table with dist = one of {', '.join(sorted(_DISTS))}")
+    params = {k: v for k, v in spec.items() if k != "dist"}
+    optional = {"mean"} if dist == "normal" else set()
+    need = _DISTS[dist]
+    if set(params) - need or need - set(params) - optional:
+        raise _err(path, where, f"{dist} takes {', '.join(sorted(need))}")
+    if dist != "choice" and key not in _NUMERIC:
+        raise _err(path, where, f"dist = \"choice\" ({key} is not a number; {dist} draws "
+                   "numbers)")
+    if dist == "normal":
+        _check_number(path, f"{where}.mean", params.get("mean", 0.0), "a finite mean")
+        _check_number(path, f"{where}.sd", params["sd"], "a finite standard deviation > 0",
+                      positive=True)
+    elif dist == "uniform":
+        low = _check_number(path, f"{where}.low", params["low"], "a finite number")
+        high = _check_number(path, f"{where}.high", params["high"], "a finite number")
+        if not low < high:
+            raise _err(path, where, f"low < high, got low = {low:g}, high = {high:g}")
+    else:
+        values = params["values"]
+        if not isinstance(values, list) or not values or len(values) > MAX_AXIS_VALUES:
+            raise _err(path, f"{where}.values", f"a list of 1 to {MAX_AXIS_VALUES} values")
+        for v in values:
+            _check_value(path, where, key, v)
+    return Dispersion(dist, params)
+
+
+def _check_reach(path, key, disp: Dispersion, bases: list[float]) -> None:
+    """A numeric dispersion adds its draw to the key's value (0 where the campaign sets none):
+    the draws' reach from every such value must stay in the key's range."""
+    if disp.dist == "normal":
+        mean, sd = float(disp.params.get("mean", 0.0)), float(disp.params["sd"])
+        low, high, how = mean - _NORMAL_REACH_SD * sd, mean + _NORMAL_REACH_SD * sd, (
+            f"mean ± {_NORMAL_REACH_SD:g} sd")
+    elif disp.dist == "uniform":
+        low, high, how = float(disp.params["low"]), float(disp.params["high"]), "low..high"
+    else:
+        return
+    lo_ok, hi_ok, _ = SCENARIO_RANGES[key]
+    reach = (min(bases) + low, max(bases) + high)
+    if not (lo_ok <= reach[0] and reach[1] <= hi_ok):
+        raise _err(path, f"dispersions.{key}",
+                   f"draws inside {_range_help(key)} (the value it is added to, "
+                   f"{'/'.join(f'{b:g}' for b in sorted(set(bases)))}, plus {how} reaches "
+                   f"{reach[0]:g} to {reach[1]:g})")
+
+
+def _check_references(path, values_by_key: dict[str, set]) -> None:
+    """Every referenced preset or file exists and loads; a vision navigator gets a
+    constellation it can solve a pose from."""
+    for name in values_by_key.get("aircraft", set()):
+        try:
+            load_profile(name)
+        except Exception as exc:  # a profile loader's error, whatever its type, is one line
+            raise CampaignError(f"{path}: key 'aircraft': {_one_line(exc)}") from None
+    presets = values_by_key.get("turbulence", set()) - {"none"}
+    if presets:
+        from autoland.turbulence import load_turbulence_preset
+
+        for preset in presets:
+            try:
+                load_turbulence_preset(preset)
+            except Exception as exc:
+                raise CampaignError(f"{path}: key 'turbulence': {_one_line(exc)}") from None
+    vision = any(n.startswith("vision") for n in values_by_key.get("navigator", set()))
+    for name in values_by_key.get("constellation", set()):
+        problem = constellation_problem(name, for_vision=vision)
+        if problem:
+            raise CampaignError(f"{path}: key 'constellation': {problem}")
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def constellation_problem(name: str, for_vision: bool = True) -> str | None:
+    """Why constellation ``name`` cannot be used (None when it can): it does not load, or,
+    ``for_vision``, it has fewer than 3 beacons or they are collinear (no pose from them)."""
+    from autoland.constellation import load_constellation
+
+    try:
+        const = load_constellation(name)
+    except Exception as exc:  # the loader's own message, as one line
+        return _one_line(exc)
+    positions = const.positions_m
+    if not np.all(np.isfinite(positions)) or np.abs(positions).max() > 1e5:
+        return f"{name}: beacon positions must be finite and within 100 km"
+    if for_vision:
+        if len(const) < 3:
+            return f"{name}: {len(const)} beacon(s); a vision navigator needs at least 3"
+        spread = np.linalg.svd(positions - positions.mean(axis=0), compute_uv=False)
+        if spread[1] < 1e-6 * max(spread[0], 1e-12):
+            return f"{name}: the beacons are collinear; a vision navigator needs them not in a line"
+    return None
+
+
 def campaign_from_raw(raw: dict[str, Any], path: Path) -> Campaign:
     """Validate a parsed campaign definition (``path`` names it in messages)."""
     unknown = sorted(set(raw) - _TOP_KEYS)
     if unknown:
         raise CampaignError(
-            f"{path}: unknown key {unknown[0]!r}; accepted: {', '.join(sorted(_TOP_KEYS))}"
+            f"{path}: unknown key {unknown[0][:60]!r}; accepted: {', '.join(sorted(_TOP_KEYS))}"
         )
     name = raw.get("name", path.stem)
-    if not isinstance(name, str) or not name or "/" in name:
-        raise _err(path, "name", "a non-empty name without '/'")
+    if not safe_name(name):
+        raise _err(path, "name", "a folder name of 1 to 100 letters, digits, '_', '-', '.', "
+                   "'+', starting with a letter or digit, without '..'")
+    description = raw.get("description", "")
+    if not isinstance(description, str) or len(description) > 10000:
+        raise _err(path, "description", "a string of at most 10000 characters")
     runs = raw.get("runs", 10)
-    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
-        raise _err(path, "runs", "a positive integer (runs per sweep cell)")
+    if isinstance(runs, bool) or not isinstance(runs, int) or not 1 <= runs <= MAX_RUNS_PER_CELL:
+        raise _err(path, "runs", f"an integer 1 to {MAX_RUNS_PER_CELL} (runs per sweep cell)")
     seed = raw.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise _err(path, "seed", "a non-negative integer")
     wall = raw.get("wall_limit_s", 300.0)
-    if isinstance(wall, bool) or not isinstance(wall, _NUM) or wall <= 0:
-        raise _err(path, "wall_limit_s", "a positive number of seconds")
-    base = raw.get("scenario", {})
-    if not isinstance(base, dict):
-        raise _err(path, "scenario", "a table")
+    if (isinstance(wall, bool) or not isinstance(wall, _NUM) or not math.isfinite(wall)
+            or not 1.0 <= wall <= 86400.0):
+        raise _err(path, "wall_limit_s", "1 to 86400 seconds per run")
+    base = _table(path, raw, "scenario")
     for key, value in base.items():
         _check_value(path, "scenario", key, value)
-    dispersions = {}
-    for key, spec in raw.get("dispersions", {}).items():
-        where = f"dispersions.{key}"
-        if key not in SCENARIO_KEYS:
-            raise CampaignError(
-                f"{path}: unknown key {where}; accepted: {', '.join(sorted(SCENARIO_KEYS))}"
-            )
-        if not isinstance(spec, dict) or spec.get("dist") not in _DISTS:
-            raise _err(path, where, f"a table with dist = one of {sorted(_DISTS)}")
-        params = {k: v for k, v in spec.items() if k != "dist"}
-        need = _DISTS[spec["dist"]]
-        extra = set(params) - need - ({"mean"} if spec["dist"] == "normal" else set())
-        missing = need - set(params) - ({"mean"} if spec["dist"] == "normal" else set())
-        if extra or missing:
-            raise _err(path, where, f"{spec['dist']} takes {sorted(need)}")
-        if spec["dist"] == "normal" and not (isinstance(params["sd"], _NUM) and params["sd"] >= 0):
-            raise _err(path, f"{where}.sd", "a standard deviation >= 0")
-        if spec["dist"] == "uniform" and not (
-            isinstance(params["low"], _NUM)
-            and isinstance(params["high"], _NUM)
-            and params["low"] <= params["high"]
-        ):
-            raise _err(path, where, "numbers with low <= high")
-        if spec["dist"] == "choice":
-            if not isinstance(params["values"], list) or not params["values"]:
-                raise _err(path, f"{where}.values", "a non-empty list")
-            for v in params["values"]:
-                _check_value(path, where, key, v)
-        dispersions[key] = Dispersion(spec["dist"], params)
     sweep = {}
-    for key, values in raw.get("sweep", {}).items():
+    for key, values in _table(path, raw, "sweep").items():
         where = f"sweep.{key}"
-        if not isinstance(values, list) or not values:
-            raise _err(path, where, "a non-empty list of values")
+        if not isinstance(values, list) or not values or len(values) > MAX_AXIS_VALUES:
+            raise _err(path, where, f"a list of 1 to {MAX_AXIS_VALUES} values")
         for v in values:
             _check_value(path, "sweep", key, v)
         sweep[key] = values
@@ -405,17 +606,48 @@ def campaign_from_raw(raw: dict[str, Any], path: Path) -> Campaign:
             _check_value(path, f"cell[{i}]", key, value)
             if key in sweep:
                 raise _err(path, f"cell[{i}].{key}", f"not also a sweep axis ({key} is swept)")
-    for i, cell in enumerate(cells or [{}]):
+    n_cells = max(len(cells), 1) * math.prod(len(v) for v in sweep.values())
+    if n_cells > MAX_CELLS or n_cells * runs > MAX_TOTAL_RUNS:
+        raise CampaignError(
+            f"{path}: {n_cells} cells × {runs} runs; expected at most {MAX_CELLS} cells and "
+            f"{MAX_TOTAL_RUNS} runs in all"
+        )
+    dispersions = {}
+    for key, spec in _table(path, raw, "dispersions").items():
+        dispersions[key] = _dispersion(path, key, spec)
+    # Every value each key can take, per cell (for the reach of dispersions and references).
+    per_cell = []
+    for cell in cells or [{}]:
         v = {**base, **cell}
-        navigators = [v.get("navigator", "truth")] + list(sweep.get("navigator", []))
-        faults = [v.get("gps_fault", "none")] + list(sweep.get("gps_fault", []))
-        if any(f != "none" for f in faults) and any(n not in _GPS_NAVIGATORS for n in navigators):
+        possible = {k: {val} for k, val in v.items()}
+        for k, axis in sweep.items():
+            possible[k] = set(map(_hashable, axis))
+        for k, disp in dispersions.items():
+            if disp.dist == "choice":
+                possible[k] = set(map(_hashable, disp.params["values"]))
+        per_cell.append((v, possible))
+    for key, disp in dispersions.items():
+        if disp.dist == "choice":
+            continue  # its values are checked as they are
+        bases = sorted({float(b) for v, p in per_cell for b in
+                        (p[key] if key in p else {0.0})})
+        _check_reach(path, key, disp, bases)
+    for i, (_v, possible) in enumerate(per_cell):
+        navigators = possible.get("navigator", {SCENARIO_DEFAULTS["navigator"]})
+        faults = possible.get("gps_fault", {"none"})
+        if faults - {"none"} and navigators - set(_GPS_NAVIGATORS):
             where = f"cell[{i}]" if cells else "scenario"
             raise _err(path, f"{where}.gps_fault",
                        f"a GPS navigator ({' or '.join(_GPS_NAVIGATORS)}) for a GPS fault")
-    campaign = Campaign(
+    references: dict[str, set] = {}
+    for _v, possible in per_cell:
+        for key in (*_REFERENCES, "navigator"):
+            references.setdefault(key, set()).update(
+                possible.get(key, {SCENARIO_DEFAULTS[key]}) - {None})
+    _check_references(path, references)
+    return Campaign(
         name=name,
-        description=str(raw.get("description", "")),
+        description=description,
         runs_per_cell=runs,
         seed=seed,
         wall_limit_s=float(wall),
@@ -426,23 +658,7 @@ def campaign_from_raw(raw: dict[str, Any], path: Path) -> Campaign:
         raw=raw,
         explicit_cells=tuple(dict(c) for c in cells),
     )
-    # Referenced presets and airframes must exist before anything runs.
-    aircraft = {campaign.base.get("aircraft", "autoland-uav")}
-    axes = sweep_axes(raw)
-    aircraft |= set(axes.get("aircraft", []))
-    for name_ in aircraft:
-        try:
-            load_profile(name_)
-        except (FileNotFoundError, ValueError) as exc:
-            raise CampaignError(f"{path}: key 'aircraft': {exc}") from None
-    presets = {campaign.base.get("turbulence")} | set(axes.get("turbulence", []))
-    presets -= {None, "none"}
-    if presets:
-        from autoland.turbulence import load_turbulence_preset
 
-        for preset in presets:
-            try:
-                load_turbulence_preset(preset)
-            except (FileNotFoundError, ValueError) as exc:
-                raise CampaignError(f"{path}: key 'turbulence': {exc}") from None
-    return campaign
+
+def _hashable(value: Any) -> Any:
+    return value if isinstance(value, (str, int, float)) else repr(value)

@@ -45,6 +45,32 @@ SCENARIO_DEFAULTS: dict[str, Any] = {
 unit in the key's name)."""
 
 
+SCENARIO_RANGES: dict[str, tuple[float, float, str]] = {
+    "start_distance_m": (100.0, 20000.0, "m before the threshold"),
+    "height_offset_m": (-300.0, 300.0, "m above the glide path"),
+    "lateral_offset_m": (-1000.0, 1000.0, "m right of the centreline"),
+    "heading_error_deg": (-90.0, 90.0, "deg"),
+    "airspeed_m_s": (1.0, 150.0, "m/s true airspeed"),
+    "wind_speed_m_s": (0.0, 40.0, "m/s"),
+    "wind_from_deg_true": (0.0, 360.0, "deg true"),
+    "runway_heading_deg": (0.0, 360.0, "deg true"),
+    "turbulence_sigma_m_s": (0.0, 15.0, "m/s Dryden sigma"),
+    "turbulence_length_m": (1.0, 5000.0, "m Dryden scale length"),
+    "visibility_m": (50.0, 100000.0, "m meteorological visibility"),
+    "beacon_power": (0.0, 1000.0, "W per beacon"),
+    "camera_latency_s": (0.0, 0.2, "s"),
+    "max_time_s": (1.0, 7200.0, "s simulated"),
+    "gps_fault_time_s": (0.0, 7200.0, "s"),
+    "gps_fault_height_m": (0.0, 5000.0, "m"),
+    "gps_fault_distance_m": (0.0, 50000.0, "m"),
+    "gps_spoof_rate_m_s": (0.0, 100.0, "m/s"),
+}
+"""Accepted range (low, high, unit) of every numeric scenario parameter, both ends included:
+what a campaign value, a dispersion's reach and an ``autoland fly`` option are checked
+against. They bound what the models are meant for (an approach of at most 20 km, winds and
+turbulence up to severe, latencies a camera chain has), not what a flight survives."""
+
+
 def default_wind_from_deg(runway_heading_deg: float) -> float:
     """The default wind direction: straight across the runway from the right.
 
