@@ -64,6 +64,24 @@ def cli() -> None:
     """autoland: fixed-wing autoland and vision-approach simulator."""
 
 
+@cli.command("check")
+@click.argument("files", metavar="FILE...", nargs=-1, required=True)
+@click.option("--kind", type=click.Choice(["campaign", "profile", "constellation", "turbulence",
+                                           "layout-area", "layout-path"]),
+              default=None, help="Kind of every FILE [default: from its folder or its keys].")
+def check_cmd(files, kind) -> None:
+    """Validate campaign, profile, constellation, turbulence preset and layout files without
+    running anything: a line per valid file, exit 2 at the first invalid one."""
+    from autoland.check import CheckError, check_file
+
+    for file in files:
+        try:
+            what = check_file(file, kind)
+        except CheckError as exc:
+            raise click.UsageError(str(exc)) from None
+        click.echo(f"{file}: ok ({what})")
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console-script entry point: bad input is one line on stderr and exit status 2."""
     try:

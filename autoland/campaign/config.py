@@ -43,7 +43,6 @@ import numpy as np
 
 from autoland.data import data_dir
 from autoland.flight.model import ApproachStart
-from autoland.flight.profile import load_profile
 from autoland.flight.runway import Runway
 from autoland.rng import module_rngs, run_seed_sequence
 from autoland.sim.scenario import SCENARIO_DEFAULTS, SCENARIO_RANGES, Scenario, TurbulenceSpec
@@ -517,20 +516,18 @@ def _check_reach(path, key, disp: Dispersion, bases: list[float]) -> None:
 def _check_references(path, values_by_key: dict[str, set]) -> None:
     """Every referenced preset or file exists and loads; a vision navigator gets a
     constellation it can solve a pose from."""
+    from autoland.check import CheckError, check_profile, check_turbulence
+
     for name in values_by_key.get("aircraft", set()):
         try:
-            load_profile(name)
-        except Exception as exc:  # a profile loader's error, whatever its type, is one line
-            raise CampaignError(f"{path}: key 'aircraft': {_one_line(exc)}") from None
-    presets = values_by_key.get("turbulence", set()) - {"none"}
-    if presets:
-        from autoland.turbulence import load_turbulence_preset
-
-        for preset in presets:
-            try:
-                load_turbulence_preset(preset)
-            except Exception as exc:
-                raise CampaignError(f"{path}: key 'turbulence': {_one_line(exc)}") from None
+            check_profile(name)
+        except CheckError as exc:
+            raise CampaignError(f"{path}: key 'aircraft': {exc}") from None
+    for preset in values_by_key.get("turbulence", set()) - {"none"}:
+        try:
+            check_turbulence(preset)
+        except CheckError as exc:
+            raise CampaignError(f"{path}: key 'turbulence': {exc}") from None
     vision = any(n.startswith("vision") for n in values_by_key.get("navigator", set()))
     for name in values_by_key.get("constellation", set()):
         problem = constellation_problem(name, for_vision=vision)
@@ -554,6 +551,14 @@ def constellation_problem(name: str, for_vision: bool = True) -> str | None:
     positions = const.positions_m
     if not np.all(np.isfinite(positions)) or np.abs(positions).max() > 1e5:
         return f"{name}: beacon positions must be finite and within 100 km"
+    for beacon in const.beacons:
+        for key, value in beacon.properties.items():
+            if isinstance(value, (int, float)) and not (math.isfinite(value) and value >= 0):
+                return f"{name}: beacon {beacon.id}: {key} must be a finite number >= 0"
+        power = beacon.properties.get("power_w")
+        if power is not None and not 0.0 < power <= SCENARIO_RANGES["beacon_power"][1]:
+            return f"{name}: beacon {beacon.id}: power_w must be > 0 and at most " \
+                   f"{SCENARIO_RANGES['beacon_power'][1]:g} W, got {power!r}"
     if for_vision:
         if len(const) < 3:
             return f"{name}: {len(const)} beacon(s); a vision navigator needs at least 3"

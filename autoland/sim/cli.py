@@ -4,14 +4,44 @@ from __future__ import annotations
 
 import math
 import sys
+from pathlib import Path
 
 import click
 
 from autoland.flight.model import ApproachStart
-from autoland.flight.profile import ProfileError, load_profile, profile_names
+from autoland.flight.profile import profile_names
 from autoland.flight.runway import Runway
 from autoland.sim.scenario import SCENARIO_DEFAULTS as D
-from autoland.sim.scenario import Scenario, TurbulenceSpec
+from autoland.sim.scenario import SCENARIO_RANGES, Scenario, TurbulenceSpec
+
+
+class Ranged(click.ParamType):
+    """A finite number inside a scenario key's stated range (:data:`SCENARIO_RANGES`).
+
+    Parameters
+    ----------
+    key : str or None
+        The scenario key whose range applies; None: any finite number.
+    """
+
+    name = "number"
+
+    def __init__(self, key: str | None):
+        self.key = key
+
+    def convert(self, value, param, ctx):
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            self.fail(f"{value!r}: expected a number", param, ctx)
+        if self.key is None:
+            if not math.isfinite(number):
+                self.fail(f"{value!r}: expected a finite number", param, ctx)
+            return number
+        low, high, unit = SCENARIO_RANGES[self.key]
+        if not (math.isfinite(number) and low <= number <= high):
+            self.fail(f"{value!r}: expected {low:g} to {high:g} {unit}", param, ctx)
+        return number
 
 
 def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
@@ -26,13 +56,11 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
             raise click.BadParameter(f"{length} m: expected L > 0", param_hint="--length")
         return TurbulenceSpec(sigma_m_s=sigma, length_m=length)
     if preset is not None and preset != "none":
+        from autoland.check import CheckError, check_turbulence
+
         try:
-            from autoland.turbulence import load_turbulence_preset
-        except ImportError as exc:
-            raise click.UsageError(f"turbulence library unavailable: {exc}") from None
-        try:
-            load_turbulence_preset(preset)
-        except (FileNotFoundError, ValueError) as exc:
+            check_turbulence(preset)
+        except CheckError as exc:
             raise click.BadParameter(str(exc), param_hint="--turbulence") from None
     return TurbulenceSpec(preset=preset)
 
@@ -47,7 +75,7 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
 @click.option(
     "--wind-speed",
     "wind_speed",
-    type=float,
+    type=Ranged("wind_speed_m_s"),
     default=D["wind_speed_m_s"],
     show_default=True,
     help="Steady wind speed [m/s].",
@@ -55,28 +83,28 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
 @click.option(
     "--wind-from",
     "wind_from",
-    type=float,
+    type=Ranged("wind_from_deg_true"),
     default=None,
     help="Direction the wind blows FROM [deg true]; default: straight across the "
     "runway from the right.",
 )
 @click.option(
     "--start-distance",
-    type=float,
+    type=Ranged("start_distance_m"),
     default=D["start_distance_m"],
     show_default=True,
     help="Start distance before the threshold [m].",
 )
 @click.option(
     "--height-offset",
-    type=float,
+    type=Ranged("height_offset_m"),
     default=D["height_offset_m"],
     show_default=True,
     help="Start height above the glide path [m].",
 )
 @click.option(
     "--lateral-offset",
-    type=float,
+    type=Ranged("lateral_offset_m"),
     default=D["lateral_offset_m"],
     show_default=True,
     help="Start offset right of the centreline [m].",
@@ -87,8 +115,10 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
     default=None,
     help="Turbulence preset (paper, mil-light, mil-moderate, mil-severe, none).",
 )
-@click.option("--sigma", type=float, default=None, help="Dryden σ on all axes [m/s].")
-@click.option("--length", type=float, default=None, help="Dryden L on all axes [m].")
+@click.option("--sigma", type=Ranged("turbulence_sigma_m_s"), default=None,
+              help="Dryden σ on all axes [m/s].")
+@click.option("--length", type=Ranged("turbulence_length_m"), default=None,
+              help="Dryden L on all axes [m].")
 @click.option(
     "--nav",
     "navigator",
@@ -100,7 +130,7 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
 @click.option(
     "--visibility",
     "visibility_m",
-    type=float,
+    type=Ranged("visibility_m"),
     default=D["visibility_m"],
     show_default=True,
     help="Meteorological visibility [m] (vision navigators).",
@@ -129,7 +159,7 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
 @click.option(
     "--camera-latency",
     "camera_latency",
-    type=click.FloatRange(0.0, 0.2),
+    type=Ranged("camera_latency_s"),
     default=D["camera_latency_s"],
     show_default=True,
     help="Seconds from exposure to the fix reaching the navigator.",
@@ -150,20 +180,20 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
 )
 @click.option(
     "--fault-height",
-    type=float,
+    type=Ranged("gps_fault_height_m"),
     default=None,
     help="The GPS fault starts below this height [m] (default: from the start).",
 )
 @click.option(
     "--spoof-rate",
-    type=float,
+    type=Ranged("gps_spoof_rate_m_s"),
     default=D["gps_spoof_rate_m_s"],
     show_default=True,
     help="Walk rate of a GPS spoof [m/s].",
 )
 @click.option(
     "--runway-heading",
-    type=float,
+    type=Ranged("runway_heading_deg"),
     default=D["runway_heading_deg"],
     show_default=True,
     help="Runway true heading [deg].",
@@ -189,7 +219,7 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
 )
 @click.option(
     "--video-fps",
-    type=float,
+    type=Ranged(None),
     default=None,
     help="Video frame rate [frames/s] (default 15).",
 )
@@ -224,21 +254,13 @@ def cli(
 ):
     """Fly one approach to a full stop (or a go-around) and write summary.json,
     timeseries.parquet and approach.png into --out."""
+    from autoland.campaign.cli import check_writable
+    from autoland.check import CheckError, check_profile
+
     try:
-        profile = load_profile(aircraft)
-    except FileNotFoundError as exc:
+        profile = check_profile(aircraft)
+    except CheckError as exc:
         raise click.BadParameter(str(exc), param_hint="--aircraft") from None
-    except ProfileError as exc:
-        raise click.BadParameter(f"unreadable profile: {exc}", param_hint="--aircraft") from None
-    if not 100.0 <= start_distance <= 20000.0:
-        raise click.BadParameter(
-            f"{start_distance} m: expected 100 to 20000 m before the threshold",
-            param_hint="--start-distance",
-        )
-    if wind_speed < 0 or wind_speed > 40 or not math.isfinite(wind_speed):
-        raise click.BadParameter(
-            f"{wind_speed} m/s: expected 0 to 40 m/s", param_hint="--wind-speed"
-        )
     turb = _check_turbulence(turbulence, sigma, length)
     ap = profile.approach
     min_height = 5.0 * ap.gear_height_m + 5.0
@@ -250,9 +272,11 @@ def cli(
             param_hint="--start-distance",
         )
     vision = _vision_config(
-        visibility_m, illumination, beacon_power, constellation, vision_fidelity, camera_latency
+        visibility_m, illumination, beacon_power, constellation, vision_fidelity, camera_latency,
+        for_vision=navigator.startswith("vision"),
     )
     video_fps = _check_video(video_path, video_fps, out_dir)
+    check_writable(Path(out_dir), "--out")
     nav_options = {}
     if gps_fault != "none":
         if navigator not in ("gps-ins", "vision-gps-ins"):
@@ -336,12 +360,11 @@ def _check_video(path, fps, out_dir):
         raise click.BadParameter(str(exc), param_hint="--video-fps") from None
 
 
-def _vision_config(visibility_m, illumination, power, constellation, fidelity, latency_s):
-    from autoland.constellation import ConstellationError, load_constellation
+def _vision_config(visibility_m, illumination, power, constellation, fidelity, latency_s,
+                   for_vision=True):
+    from autoland.campaign.config import constellation_problem
     from autoland.sim.vision import VisionConfig
 
-    if not visibility_m > 0:
-        raise click.BadParameter(f"{visibility_m} m: expected > 0", param_hint="--visibility")
     if power not in ("fixed", "auto"):
         try:
             power = float(power)
@@ -349,12 +372,13 @@ def _vision_config(visibility_m, illumination, power, constellation, fidelity, l
             raise click.BadParameter(
                 f"{power!r}: expected fixed, auto or a power in watts", param_hint="--power"
             ) from None
-        if not power >= 0:
-            raise click.BadParameter(f"{power} W: expected >= 0", param_hint="--power")
-    try:
-        load_constellation(constellation)
-    except (FileNotFoundError, ConstellationError) as exc:
-        raise click.BadParameter(str(exc), param_hint="--beacons") from None
+        low, high, unit = SCENARIO_RANGES["beacon_power"]
+        if not (math.isfinite(power) and low <= power <= high):
+            raise click.BadParameter(f"{power} W: expected {low:g} to {high:g} {unit}",
+                                     param_hint="--power")
+    problem = constellation_problem(constellation, for_vision=for_vision)
+    if problem:
+        raise click.BadParameter(problem, param_hint="--beacons")
     return VisionConfig(
         constellation=constellation,
         visibility_m=visibility_m,

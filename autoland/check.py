@@ -1,0 +1,299 @@
+"""``autoland check FILE...``: validate input files without running anything.
+
+One validator per kind of file, the same that ``autoland run`` and ``autoland fly`` apply
+before they fly: campaigns (:func:`autoland.campaign.config.load_campaign`), airframe
+profiles (:func:`check_profile`, then the profile loader), beacon constellations
+(:func:`autoland.campaign.config.constellation_problem`), turbulence presets, layout areas
+and layout paths. Every file is first read with the bounded TOML reader
+(:func:`autoland.campaign.config.read_toml`), so no file can hang a loader. A problem is a
+:class:`CheckError` whose message is one line naming the file, the key and what is accepted.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+KINDS = ("campaign", "profile", "constellation", "turbulence", "layout-area", "layout-path")
+
+_FOLDER_KINDS = {
+    "campaigns": "campaign",
+    "profiles": "profile",
+    "beacons": "constellation",
+    "turbulence": "turbulence",
+    "layout-areas": "layout-area",
+    "layout-paths": "layout-path",
+}
+
+
+class CheckError(ValueError):
+    """An input file is invalid; the message is one line naming the file and the key."""
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+# -- airframe profiles -------------------------------------------------------------------------
+_PROFILE_TOP = {"name": "str", "jsbsim_model": "name", "bundled": "bool", "description": "str",
+                "approach": "table", "controls": "table", "limits": "table",
+                "camera_mount": "table", "gains": "table"}
+_APPROACH_RANGES = {
+    "speed_m_s": (1.0, 150.0, "m/s"),
+    "glide_path_deg": (0.5, 8.0, "deg"),
+    "aim_point_x_m": (0.0, 3000.0, "m past the threshold"),
+    "flap_setting": (0.0, 1.0, "(fraction of full flap)"),
+    "flare_height_m": (0.1, 100.0, "m"),
+    "touchdown_sink_m_s": (0.0, 5.0, "m/s"),
+    "decrab_height_m": (0.0, 100.0, "m"),
+    "gear_height_m": (0.01, 20.0, "m"),
+    "decision_height_m": (0.0, 500.0, "m"),
+    "stall_speed_m_s": (1.0, 150.0, "m/s"),
+    "max_alpha_deg": (1.0, 45.0, "deg"),
+}
+_LIMIT_RANGES = {
+    "max_abs_z_m": (0.0, 100.0, "m"),
+    "max_abs_x_error_m": (0.0, 3000.0, "m"),
+    "max_sink_rate_m_s": (0.0, 20.0, "m/s"),
+    "max_abs_bank_deg": (0.0, 90.0, "deg"),
+    "max_heading_error_deg": (0.0, 90.0, "deg"),
+    "crosswind_max_abs_z_m": (0.0, 100.0, "m"),
+    "crosswind_max_heading_error_deg": (0.0, 90.0, "deg"),
+}
+_SIGN_KEYS = ("aileron_sign", "elevator_sign", "rudder_sign", "steer_sign")
+_FLAG_KEYS = ("aileron_sections", "airbrakes")
+_MOUNT_ANGLES = ("yaw_deg", "pitch_deg", "roll_deg")
+_GAIN_LIMIT = 1e6  # a gain's magnitude beyond this is a typing error, not a tuning
+
+
+def _fail(path, key: str, expected: str, value: Any = ...) -> CheckError:
+    got = "" if value is ... else f", got {str(value)[:60]!r}"
+    return CheckError(f"{path}: key {key!r}: expected {expected}{got}")
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _ranged(path, where: str, value: Any, low: float, high: float, unit: str) -> None:
+    if not (_is_number(value) and low <= value <= high):
+        raise _fail(path, where, f"a number {low:g} to {high:g} {unit}", value)
+
+
+def check_profile_raw(raw: dict[str, Any], path) -> None:
+    """Check a parsed airframe profile's types and ranges (what its loader does not).
+
+    Raises
+    ------
+    CheckError
+        For the first key of a wrong type or outside its range.
+    """
+    from autoland.campaign.config import safe_name
+
+    for key, kind in _PROFILE_TOP.items():
+        if key not in raw:
+            continue
+        value = raw[key]
+        ok = {"str": isinstance(value, str), "bool": isinstance(value, bool),
+              "table": isinstance(value, dict), "name": safe_name(value)}[kind]
+        if not ok:
+            expected = {"str": "a string", "bool": "true or false", "table": "a table",
+                        "name": "a JSBSim model name (letters, digits, '_', '-', '.'; no "
+                                "'..' or '/')"}[kind]
+            raise _fail(path, key, expected, value)
+    for section, ranges in (("approach", _APPROACH_RANGES), ("limits", _LIMIT_RANGES)):
+        for key, value in raw.get(section, {}).items():
+            if key in ranges:
+                _ranged(path, f"{section}.{key}", value, *ranges[key])
+    controls = raw.get("controls", {})
+    for key in _SIGN_KEYS:
+        if key in controls and (not _is_number(controls[key]) or controls[key] not in (-1, 1)):
+            raise _fail(path, f"controls.{key}", "1.0 or -1.0", controls[key])
+    for key in _FLAG_KEYS:
+        if key in controls and not isinstance(controls[key], bool):
+            raise _fail(path, f"controls.{key}", "true or false", controls[key])
+    mount = raw.get("camera_mount", {})
+    if "position_body_m" in mount:
+        pos = mount["position_body_m"]
+        if not (isinstance(pos, list) and len(pos) == 3 and all(
+                _is_number(v) and abs(v) <= 100.0 for v in pos)):
+            raise _fail(path, "camera_mount.position_body_m",
+                        "three finite numbers [x, y, z] within 100 m of the CG", pos)
+    for key in _MOUNT_ANGLES:
+        if key in mount:
+            _ranged(path, f"camera_mount.{key}", mount[key], -180.0, 180.0, "deg")
+    for key, value in raw.get("gains", {}).items():
+        if not (_is_number(value) and abs(value) <= _GAIN_LIMIT):
+            raise _fail(path, f"gains.{key}", f"a finite number within ±{_GAIN_LIMIT:g}", value)
+
+
+def _profile_path(name_or_path: str | Path) -> Path:
+    from autoland.campaign.config import safe_name
+    from autoland.data import data_dir
+    from autoland.flight.profile import profile_names
+
+    text = str(name_or_path)
+    if text.endswith(".toml"):
+        path = Path(text)
+        if path.is_file():
+            return path
+        raise CheckError(f"{text}: no such profile file")
+    if safe_name(text) and (data_dir("aircraft") / "profiles" / f"{text}.toml").is_file():
+        return data_dir("aircraft") / "profiles" / f"{text}.toml"
+    raise CheckError(f"unknown aircraft {text[:60]!r}; known: {', '.join(profile_names())}")
+
+
+def check_profile(name_or_path: str | Path):
+    """Validate and load an airframe profile (a shipped name or a ``.toml`` path).
+
+    Returns
+    -------
+    AirframeProfile
+
+    Raises
+    ------
+    CheckError
+        One line naming the file, the key and what is accepted.
+    """
+    from autoland.campaign.config import read_toml
+    from autoland.flight.profile import load_profile
+
+    path = _profile_path(name_or_path)
+    check_profile_raw(read_toml(path, CheckError), path)
+    try:
+        return load_profile(path)
+    except Exception as exc:  # the loader's message, whatever its type, as one line
+        raise CheckError(_one_line(exc)) from None
+
+
+# -- the other kinds ---------------------------------------------------------------------------
+def _check_constellation(path: Path) -> str:
+    from autoland.campaign.config import constellation_problem
+
+    problem = constellation_problem(str(path), for_vision=False)
+    if problem:
+        raise CheckError(problem)
+    from autoland.constellation import load_constellation
+
+    const = load_constellation(path)
+    note = "" if constellation_problem(str(path)) is None else " (not usable for vision)"
+    return f"constellation of {len(const)} beacons{note}"
+
+
+_TURBULENCE_RANGES = {
+    "sigma_m_s": (0.0, 15.0, "m/s per axis"),
+    "length_m": (1.0, 5000.0, "m per axis"),
+    "wind_speed_20ft_kt": (0.0, 100.0, "kt"),
+}
+
+
+def check_turbulence(name_or_path: str | Path) -> str:
+    """Validate a turbulence preset (a shipped name or a ``.toml`` path); its description.
+
+    Raises
+    ------
+    CheckError
+        One line naming the file, the key and what is accepted.
+    """
+    from autoland.campaign.config import read_toml, safe_name
+    from autoland.data import data_dir
+
+    text = str(name_or_path)
+    if not text.endswith(".toml"):
+        if not safe_name(text):
+            raise CheckError(f"turbulence preset {text[:60]!r}: expected a preset name")
+        text = str(data_dir("turbulence") / f"{text}.toml")
+    path = Path(text)
+    if path.is_file():
+        raw = read_toml(path, CheckError)
+        for key, (low, high, unit) in _TURBULENCE_RANGES.items():
+            if key in raw:
+                values = raw[key] if isinstance(raw[key], list) else [raw[key]]
+                for value in values:
+                    _ranged(path, key, value, low, high, unit)
+    from autoland.turbulence import load_turbulence_preset
+
+    try:
+        load_turbulence_preset(name_or_path)
+    except Exception as exc:  # the loader's message, whatever its type, as one line
+        raise CheckError(_one_line(exc)) from None
+    return "turbulence preset"
+
+
+def _check_layout(path: Path, kind: str) -> str:
+    try:
+        if kind == "layout-area":
+            from autoland.layout.area import load_areas
+
+            load_areas(path)
+        else:
+            from autoland.layout.path import load_path
+
+            load_path(path)
+    except Exception as exc:
+        raise CheckError(_one_line(exc)) from None
+    return kind
+
+
+def detect_kind(path: Path, raw: dict[str, Any]) -> str | None:
+    """The kind of an input file, from its folder (a data folder's name) or its keys."""
+    from autoland.campaign.config import _TOP_KEYS
+
+    kind = _FOLDER_KINDS.get(path.parent.name)
+    if kind:
+        return kind
+    if "beacon" in raw:
+        return "constellation"
+    if "approach" in raw or "jsbsim_model" in raw:
+        return "profile"
+    if raw and set(raw) <= _TOP_KEYS:
+        return "campaign"
+    if "model" in raw or "spec" in raw:
+        return "turbulence"
+    return None
+
+
+def check_file(path: str | Path, kind: str | None = None) -> str:
+    """Validate one input file without running anything.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    kind : str or None
+        One of :data:`KINDS`; None: from its folder or its keys.
+
+    Returns
+    -------
+    str
+        What the file is (for the ``ok`` line).
+
+    Raises
+    ------
+    CheckError
+        One line naming the file, the key and what is accepted.
+    """
+    from autoland.campaign.config import CampaignError, campaign_from_raw, read_toml
+
+    path = Path(path)
+    if not path.is_file():
+        raise CheckError(f"{path}: no such file")
+    raw = read_toml(path, CheckError)
+    kind = kind or detect_kind(path, raw)
+    if kind is None:
+        raise CheckError(f"{path}: cannot tell what kind of file this is; give --kind "
+                         f"({', '.join(KINDS)})")
+    if kind == "campaign":
+        try:
+            campaign = campaign_from_raw(raw, path)
+        except CampaignError as exc:
+            raise CheckError(str(exc)) from None
+        return f"campaign {campaign.name!r}: {campaign.total_runs} runs"
+    if kind == "profile":
+        return f"airframe profile {check_profile(path).name!r}"
+    if kind == "constellation":
+        return _check_constellation(path)
+    if kind == "turbulence":
+        return check_turbulence(path)
+    return _check_layout(path, kind)
