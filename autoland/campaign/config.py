@@ -543,9 +543,24 @@ def constellation_problem(name: str, for_vision: bool = True) -> str | None:
     """Why constellation ``name`` cannot be used (None when it can): it does not load, or,
     ``for_vision``, it has fewer than 3 beacons or they are collinear (no pose from them)."""
     from autoland.constellation import load_constellation
+    from autoland.data import resolve_preset
 
+    if not (safe_name(name) or name.endswith(".toml")):
+        return f"constellation {name[:60]!r}: expected {_REFERENCE_HELP}"
     try:
-        const = load_constellation(name)
+        path = resolve_preset("beacons", name)
+        raw = read_toml(path, CampaignError)
+    except (FileNotFoundError, CampaignError) as exc:
+        return _one_line(exc)
+    entries = raw.get("beacon")
+    for i, entry in enumerate(entries if isinstance(entries, list) else []):
+        if not isinstance(entry, dict):
+            return f"{path}: key 'beacon[{i}]': expected a table ([[beacon]] in TOML)"
+        pos = entry.get("position_m")
+        if isinstance(pos, list) and any(isinstance(v, bool) for v in pos):
+            return f"{path}: key 'beacon[{i}].position_m': expected three numbers [X, Y, Z] [m]"
+    try:
+        const = load_constellation(path)
     except Exception as exc:  # the loader's own message, as one line
         return _one_line(exc)
     positions = const.positions_m
