@@ -346,3 +346,13 @@ def test_a_constellation_a_vision_navigator_cannot_use_is_refused(tmp_path, caps
                                                         "constellation": str(path)}}))
     code, lines = _exit_and_lines(["check", str(campaign)], capsys)
     assert code == 2 and len(lines) == 1 and needle in lines[0]
+
+
+@pytest.mark.parametrize("address", ["foo", "", "tcp://", "host:port"])
+def test_a_malformed_scheduler_is_refused_before_anything_is_written(tmp_path, capsys,
+                                                                     address):
+    out = tmp_path / "out"
+    code, lines = _exit_and_lines(["run", "wind-sweep", "--scheduler", address, "--out",
+                                   str(out)], capsys)
+    assert code == 2 and len(lines) == 1 and "--scheduler" in lines[0]
+    assert not out.exists()

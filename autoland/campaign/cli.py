@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -68,6 +69,8 @@ def run_cmd(
 
     campaign = _load(campaign_file, runs)
     formats = _formats(formats)  # checked before anything runs
+    if scheduler is not None:
+        check_scheduler(scheduler)
     out = Path(out_dir) if out_dir else Path("reports") / campaign.name
     workers = workers or os.cpu_count() or 1
     where = f"Dask scheduler {scheduler}" if scheduler else f"{workers} local worker(s)"
@@ -102,6 +105,40 @@ def run_cmd(
         paths = write_report([out], out, formats=formats)
         for p in paths:
             click.echo(f"  report: {p}")
+
+
+_ADDRESS = re.compile(r"((tcp|tls|ws|wss|ucx)://)?[A-Za-z0-9_.\-\[\]:]+:\d{1,5}")
+
+
+def check_scheduler(address: str, timeout_s: float = 10.0) -> None:
+    """Check ``--scheduler`` before anything is written: ``local``, or the address of a Dask
+    scheduler that answers within ``timeout_s`` [s].
+
+    Raises
+    ------
+    click.BadParameter
+        For an empty or malformed address, a missing dask, or a scheduler that does not answer.
+    """
+    if address != "local" and not _ADDRESS.fullmatch(address):
+        raise click.BadParameter(
+            f"{address!r}: expected local or a scheduler address such as tcp://HOST:8786",
+            param_hint="--scheduler",
+        )
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise click.BadParameter(
+            "needs dask[distributed]: pip install 'dask[distributed]'", param_hint="--scheduler"
+        ) from None
+    if address == "local":
+        return
+    try:
+        Client(address, timeout=f"{timeout_s}s").close()
+    except Exception as exc:  # dask raises OSError, TimeoutError or its own types
+        raise click.BadParameter(
+            f"{address}: no Dask scheduler answered within {timeout_s:g} s "
+            f"({type(exc).__name__})", param_hint="--scheduler",
+        ) from None
 
 
 def check_writable(folder: Path, hint: str) -> None:
