@@ -356,3 +356,26 @@ def test_a_malformed_scheduler_is_refused_before_anything_is_written(tmp_path, c
                                    str(out)], capsys)
     assert code == 2 and len(lines) == 1 and "--scheduler" in lines[0]
     assert not out.exists()
+
+
+FLY_BAD = [
+    ["--wind-from", "nan"], ["--height-offset", "inf"], ["--sigma", "nan", "--length", "300"],
+    ["--camera-latency", "nan"], ["--spoof-rate", "-1"], ["--visibility", "nan"],
+    ["--start-distance", "inf"], ["--runway-heading", "-inf"], ["--wind-speed", "nan"],
+    ["--lateral-offset", "1e9"], ["--length", "1e-300", "--sigma", "1"],
+    ["--fault-height", "nan", "--gps-fault", "jam", "--nav", "gps-ins"], ["--power", "nan"],
+    ["--power", "-1"], ["--aircraft", "../../etc/passwd"], ["--turbulence", "../../x"],
+    ["--beacons", "../../etc/passwd"], ["--video", "v.mp4", "--video-fps", "nan"],
+]
+
+
+@pytest.mark.parametrize("args", FLY_BAD, ids=" ".join)
+def test_bad_fly_options_are_one_line_before_the_flight(tmp_path, capsys, monkeypatch, args):
+    import autoland.sim.loop
+
+    flown = []
+    monkeypatch.setattr(autoland.sim.loop, "run", lambda *a, **k: flown.append(a))
+    monkeypatch.chdir(tmp_path)
+    code, lines = _exit_and_lines(["fly", *args], capsys)
+    assert code == 2 and len(lines) == 1 and args[0] in lines[0], lines
+    assert not flown and not any(tmp_path.iterdir())

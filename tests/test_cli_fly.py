@@ -14,7 +14,7 @@ import pytest
         (["fly", "--aircraft", "c172x", "--start-distance", "-50"], "--start-distance"),
         (["fly", "--aircraft", "c172x", "--wind-speed", "-3"], "--wind-speed"),
         (["fly", "--aircraft", "c172x", "--sigma", "2"], "--sigma and --length go together"),
-        (["fly", "--aircraft", "c172x", "--sigma", "-1", "--length", "300"], "expected 0 to 15 m/s"),
+        (["fly", "--aircraft", "c172x", "--sigma", "-1", "--length", "300"], "0 to 15 m/s"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(args, needle, run_cli):
