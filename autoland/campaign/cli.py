@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -15,12 +16,12 @@ from autoland.campaign.store import ResultStore, StoreError
 def _load(campaign_file: str, runs: int | None):
     try:
         campaign = load_campaign(campaign_file)
+        if runs is not None:
+            campaign = campaign.with_runs(runs)
     except FileNotFoundError as exc:
         raise click.BadParameter(str(exc), param_hint="CAMPAIGN") from None
     except CampaignError as exc:
         raise click.UsageError(str(exc)) from None
-    if runs is not None:
-        campaign = campaign.with_runs(runs)
     return campaign
 
 
@@ -68,11 +69,13 @@ def run_cmd(
 
     campaign = _load(campaign_file, runs)
     formats = _formats(formats)  # checked before anything runs
+    if scheduler is not None:
+        check_scheduler(scheduler)
     out = Path(out_dir) if out_dir else Path("reports") / campaign.name
     workers = workers or os.cpu_count() or 1
     where = f"Dask scheduler {scheduler}" if scheduler else f"{workers} local worker(s)"
     click.echo(
-        f"{campaign.name}: {campaign.total_runs} runs ({len(campaign.cells)} cell(s) × "
+        f"{campaign.name}: {campaign.total_runs} runs ({campaign.n_cells} cell(s) × "
         f"{campaign.runs_per_cell}) on {where} → {out}"
     )
     try:
@@ -104,6 +107,59 @@ def run_cmd(
             click.echo(f"  report: {p}")
 
 
+_ADDRESS = re.compile(r"((tcp|tls|ws|wss|ucx)://)?[A-Za-z0-9_.\-\[\]:]+:\d{1,5}")
+
+
+def check_scheduler(address: str, timeout_s: float = 10.0) -> None:
+    """Check ``--scheduler`` before anything is written: ``local``, or the address of a Dask
+    scheduler that answers within ``timeout_s`` [s].
+
+    Raises
+    ------
+    click.BadParameter
+        For an empty or malformed address, a missing dask, or a scheduler that does not answer.
+    """
+    if address != "local" and not _ADDRESS.fullmatch(address):
+        raise click.BadParameter(
+            f"{address!r}: expected local or a scheduler address such as tcp://HOST:8786",
+            param_hint="--scheduler",
+        )
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise click.BadParameter(
+            "needs dask[distributed]: pip install 'dask[distributed]'", param_hint="--scheduler"
+        ) from None
+    if address == "local":
+        return
+    try:
+        Client(address, timeout=f"{timeout_s}s").close()
+    except Exception as exc:  # dask raises OSError, TimeoutError or its own types
+        raise click.BadParameter(
+            f"{address}: no Dask scheduler answered within {timeout_s:g} s "
+            f"({type(exc).__name__})", param_hint="--scheduler",
+        ) from None
+
+
+def check_writable(folder: Path, hint: str) -> None:
+    """Create ``folder`` and write a probe file in it, before any work that writes there.
+
+    Raises
+    ------
+    click.BadParameter
+        When it cannot be created or written.
+    """
+    probe = folder / f".autoland-probe-{os.getpid()}"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise click.BadParameter(
+            f"{folder}: cannot write: {exc.strerror or exc}", param_hint=hint
+        ) from None
+
+
 def _formats(text: str) -> tuple[str, ...]:
     formats = tuple(f.strip() for f in text.split(",") if f.strip())
     bad = [f for f in formats if f not in ("html", "pdf")]
@@ -132,6 +188,7 @@ def rerun_cmd(results_dir, run_index, out_dir):
     store = ResultStore(results_dir)
     try:
         meta = store.campaign_meta()
+        store.check()
     except StoreError as exc:
         raise click.BadParameter(str(exc), param_hint="DIR") from None
     # Rebuild the campaign from the archived definition, not from a file that may have changed.
@@ -144,8 +201,9 @@ def rerun_cmd(results_dir, run_index, out_dir):
         raise click.BadParameter(
             f"{run_index}: the campaign has runs 0..{campaign.total_runs - 1}", param_hint="RUN"
         )
-    result = run(campaign.scenario(run_index))
     out = Path(out_dir) if out_dir else Path(results_dir) / f"rerun-{run_index}"
+    check_writable(out, "--out")
+    result = run(campaign.scenario(run_index))
     write_run(result, out)
     s = result.summary
     click.echo(f"run {run_index}: {'LANDED' if s['success'] else 'FAILED: ' + s['reason']} → {out}")
@@ -173,9 +231,12 @@ def report_cmd(results_dirs, formats, out_dir):
 
     for d in results_dirs:
         try:
-            ResultStore(d).campaign_meta()
+            store = ResultStore(d)
+            store.campaign_meta()
+            store.check()
         except StoreError as exc:
             raise click.BadParameter(str(exc), param_hint="DIR") from None
+    check_writable(Path(out_dir or results_dirs[0]), "--out")
     paths = write_report(
         [Path(d) for d in results_dirs], Path(out_dir or results_dirs[0]), formats=_formats(formats)
     )
