@@ -37,7 +37,8 @@ def _one_line(exc: BaseException) -> str:
 
 # -- airframe profiles -------------------------------------------------------------------------
 _PROFILE_TOP = {"name": "str", "jsbsim_model": "name", "bundled": "bool", "description": "str",
-                "approach": "table", "controls": "table", "limits": "table",
+                "approach": "table", "controls": "table", "performance": "table",
+                "limit": "table",
                 "camera_mount": "table", "gains": "table"}
 _APPROACH_RANGES = {
     "speed_m_s": (1.0, 150.0, "m/s"),
@@ -52,14 +53,26 @@ _APPROACH_RANGES = {
     "stall_speed_m_s": (1.0, 150.0, "m/s"),
     "max_alpha_deg": (1.0, 45.0, "deg"),
 }
-_LIMIT_RANGES = {
+_PERFORMANCE_RANGES = {
+    "zone_short_m": (0.0, 3000.0, "m before the aim point"),
+    "zone_long_m": (0.0, 3000.0, "m past the aim point"),
     "max_abs_z_m": (0.0, 100.0, "m"),
-    "max_abs_x_error_m": (0.0, 3000.0, "m"),
     "max_sink_rate_m_s": (0.0, 20.0, "m/s"),
     "max_abs_bank_deg": (0.0, 90.0, "deg"),
     "max_heading_error_deg": (0.0, 90.0, "deg"),
     "crosswind_max_abs_z_m": (0.0, 100.0, "m"),
     "crosswind_max_heading_error_deg": (0.0, 90.0, "deg"),
+    "crosswind_max_abs_bank_deg": (0.0, 90.0, "deg"),
+    "crosswind_from_m_s": (0.0, 50.0, "m/s"),
+}
+_LIMIT_RANGES = {
+    "max_sink_rate_m_s": (0.0, 20.0, "m/s"),
+    "max_abs_bank_deg": (0.0, 90.0, "deg"),
+    "max_pitch_deg": (0.0, 90.0, "deg"),
+    "max_abs_drift_deg": (0.0, 90.0, "deg"),
+    "main_gear_track_m": (0.0, 50.0, "m"),
+    "stop_distance_m": (0.0, 10000.0, "m"),
+    "min_go_around_height_m": (0.0, 100.0, "m"),
 }
 _SIGN_KEYS = ("aileron_sign", "elevator_sign", "rudder_sign", "steer_sign")
 _FLAG_KEYS = ("aileron_sections", "airbrakes")
@@ -102,7 +115,8 @@ def check_profile_raw(raw: dict[str, Any], path) -> None:
                         "name": "a JSBSim model name (letters, digits, '_', '-', '.'; no "
                                 "'..' or '/')"}[kind]
             raise _fail(path, key, expected, value)
-    for section, ranges in (("approach", _APPROACH_RANGES), ("limits", _LIMIT_RANGES)):
+    for section, ranges in (("approach", _APPROACH_RANGES), ("performance", _PERFORMANCE_RANGES),
+                            ("limit", _LIMIT_RANGES)):
         for key, value in raw.get(section, {}).items():
             if key in ranges:
                 _ranged(path, f"{section}.{key}", value, *ranges[key])

@@ -280,8 +280,10 @@ def test_progress_eta_on_resume_counts_only_this_sessions_runs(monkeypatch):
     from autoland.campaign import runner
 
     monkeypatch.setattr(runner.time, "perf_counter", lambda: 120.0)
-    line = runner.CampaignProgress(1000, 910, 3, 100.0, resumed_from=900).line()
-    assert "910/1000 runs, 3 not landed, ETA   180 s" in line
+    line = runner.CampaignProgress(1000, 910, 3, 100.0, resumed_from=900,
+                                   outside_performance=5, limit_exceeded=1).line()
+    assert ("910/1000 runs, 3 not landed, 5 outside the performance criteria, "
+            "1 with a limit exceeded, ETA   180 s") in line
 
 
 def test_gps_fault_schedules_reach_the_navigator(tmp_path):

@@ -167,7 +167,7 @@ def campaign_mutations(doc: dict) -> list[tuple[str, dict | str]]:
 
 def profile_mutations(doc: dict) -> list[tuple[str, dict | str]]:
     m: list[tuple[str, dict | str]] = []
-    for section in ("approach", "limits"):
+    for section in ("approach", "performance", "limit"):
         for key in doc[section]:
             for v in NASTY + [-1e9, 1e9]:
                 m.append((f"{section}.{key}={v!r}", _with(doc, (section, key), v)))
@@ -187,7 +187,7 @@ def profile_mutations(doc: dict) -> list[tuple[str, dict | str]]:
     for key in list(doc["gains"])[:6]:
         for v in [math.nan, math.inf, "x", True, 1e300]:
             m.append((f"gains.{key}={v!r}", _with(doc, ("gains", key), v)))
-    for key in ("approach", "controls", "limits", "camera_mount", "gains"):
+    for key in ("approach", "controls", "performance", "limit", "camera_mount", "gains"):
         for v in [5, "x", [1]]:
             m.append((f"{key}={v!r}", _with(doc, (key,), v)))
     for v in ["../../../../etc", 5, "", "a/b"]:

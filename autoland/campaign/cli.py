@@ -92,12 +92,20 @@ def run_cmd(
         raise click.UsageError(str(exc)) from None
     if sys.stderr.isatty():
         click.echo("", err=True)
-    table = store.read(columns=["run", "success", "status"])
+    table = store.read(columns=["run", "success", "status", "within_performance",
+                                "limit_exceeded"])
     n = table.num_rows
-    ok = sum(table.column("success").to_pylist())
+
+    def count(name: str) -> int:
+        return sum(bool(v) for v in table.column(name).to_pylist()) if (
+            name in table.column_names) else 0
+
+    ok, within, limits = count("success"), count("within_performance"), count("limit_exceeded")
     click.echo(
         f"  {n} runs stored, {ok} landed ({100.0 * ok / max(n, 1):.1f} %), "
-        f"{table.column('status').to_pylist().count('failed')} failed to simulate"
+        f"{within} within the performance criteria ({100.0 * within / max(n, 1):.1f} %), "
+        f"{limits} with a limit exceeded, "
+        f"{table.column('status').to_pylist().count('failed') if n else 0} failed to simulate"
     )
     if not no_report:
         from autoland.report import write_report

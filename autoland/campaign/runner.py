@@ -99,9 +99,14 @@ class CampaignProgress:
     total: int
     done: int
     failures: int
+    """Runs of this session that did not land (come to a full stop)."""
     started_s: float
     resumed_from: int = 0
     """Runs already stored when this process started (not counted in the rate)."""
+    outside_performance: int = 0
+    """Runs of this session not within every performance criterion (landed or not)."""
+    limit_exceeded: int = 0
+    """Runs of this session with at least one limit criterion exceeded."""
 
     def line(self) -> str:
         elapsed = time.perf_counter() - self.started_s
@@ -112,7 +117,8 @@ class CampaignProgress:
         filled = int(width * self.done / max(self.total, 1))
         return (
             f"[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} runs, "
-            f"{self.failures} not landed, ETA {eta_s}"
+            f"{self.failures} not landed, {self.outside_performance} outside the performance "
+            f"criteria, {self.limit_exceeded} with a limit exceeded, ETA {eta_s}"
         )
 
 
@@ -184,6 +190,8 @@ def _fly_all(campaign, store, done, workers, scheduler, batch_size, batch_second
         rows.append(row)
         state.done += 1
         state.failures += 0 if row.get("success") else 1
+        state.outside_performance += 0 if row.get("within_performance") else 1
+        state.limit_exceeded += 1 if row.get("limit_exceeded") else 0
         if len(rows) >= batch_size or time.perf_counter() - last_write > batch_seconds:
             batch = list(rows)
             rows.clear()  # rows of a failed write are not stored: they are flown on resume

@@ -138,6 +138,8 @@ class PerformanceCriteria:
     """Lateral offset in a steady crosswind of at least ``crosswind_from_m_s`` [m]."""
     crosswind_max_heading_error_rad: float
     """Residual crab in a steady crosswind of at least ``crosswind_from_m_s`` [rad]."""
+    crosswind_max_abs_bank_rad: float
+    """Bank (the wing-low that holds the sideslip) in such a crosswind [rad]."""
     crosswind_from_m_s: float
     """Steady crosswind component from which the crosswind figures apply [m/s]."""
 
@@ -238,6 +240,7 @@ _PERFORMANCE_KEYS = {
     "max_heading_error_deg",
     "crosswind_max_abs_z_m",
     "crosswind_max_heading_error_deg",
+    "crosswind_max_abs_bank_deg",
     "crosswind_from_m_s",
 }
 _LIMIT_KEYS = {

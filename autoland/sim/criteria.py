@@ -11,8 +11,8 @@ same numbers.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping
 
 from autoland.flight.profile import AirframeProfile
 
@@ -112,12 +112,13 @@ def performance_criteria(profile: AirframeProfile, crosswind_m_s: float) -> list
     profile : AirframeProfile
     crosswind_m_s : float
         Steady crosswind component [m/s]; from the profile's ``crosswind_from_m_s`` on, the
-        lateral and crab figures are the crosswind ones.
+        lateral, crab and bank figures are the crosswind ones.
     """
     p = profile.performance
     windy = crosswind_m_s >= p.crosswind_from_m_s
     z_max = p.crosswind_max_abs_z_m if windy else p.max_abs_z_m
     psi_max = p.crosswind_max_heading_error_rad if windy else p.max_heading_error_rad
+    bank_max = p.crosswind_max_abs_bank_rad if windy else p.max_abs_bank_rad
     return [
         Criterion("short", "touchdown short of the zone", "touchdown_x_from_aim_m",
                   -p.zone_short_m, upper=False, unit="m"),
@@ -127,7 +128,7 @@ def performance_criteria(profile: AirframeProfile, crosswind_m_s: float) -> list
                   absolute=True, unit="m"),
         Criterion("sink", "sink rate", "touchdown_sink_rate_m_s", p.max_sink_rate_m_s,
                   unit="m/s"),
-        Criterion("bank", "bank", "touchdown_bank_deg", math.degrees(p.max_abs_bank_rad),
+        Criterion("bank", "bank", "touchdown_bank_deg", math.degrees(bank_max),
                   absolute=True, unit="deg"),
         Criterion("crab", "heading off the runway (residual crab)", "touchdown_heading_error_deg",
                   math.degrees(psi_max), absolute=True, unit="deg"),

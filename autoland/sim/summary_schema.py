@@ -59,13 +59,16 @@ def _group(kind_docs: dict[str, tuple[str, str]]) -> dict[str, SummaryField]:
 
 OUTCOME = _group(
     {
-        "success": ("bool", "landed and stopped within every limit criterion [-]"),
+        "success": ("bool", "came to a full stop on the runway (the same as landed) [-]"),
         "landed": ("bool", "came to a full stop on the runway [-]"),
-        "within_performance": ("bool", "every performance touchdown criterion met [-]"),
+        "within_performance": (
+            "bool", "landed, every performance criterion met and no limit exceeded [-]"
+        ),
         "performance_failed": ("str_list", "names of the performance criteria not met"),
         "limit_exceeded": ("str_list", "names of the limit criteria exceeded"),
         "reason": ("str", "why the run did not succeed; empty when it did"),
         "go_around": ("bool", "the controller flew a go-around [-]"),
+        "go_around_wheel_height_m": ("float", "wheel height when the go-around began [m]"),
         "bounces": ("int", "touchdowns after the first [-]"),
     }
 )
@@ -81,6 +84,8 @@ SETUP = _group(
         "turbulence": ("str", "turbulence label (preset name, Dryden sigma/L, or none)"),
         "wind_speed_m_s": ("float", "steady wind speed [m/s]"),
         "wind_from_deg_true": ("float", "direction the wind blows from [deg true]"),
+        "runway_length_m": ("float", "length of the runway from the threshold [m]"),
+        "runway_width_m": ("float", "full width of the runway [m]"),
     }
 )
 """Setup: what was flown (echoed from the scenario and the airframe profile)."""
@@ -95,6 +100,8 @@ TOUCHDOWN = _group(
         "touchdown_pitch_deg": ("float", "pitch at first contact [deg]"),
         "touchdown_heading_error_deg": ("float", "heading minus runway heading [deg]"),
         "touchdown_sideslip_deg": ("float", "sideslip at first contact [deg]"),
+        "touchdown_drift_deg": ("float", "heading minus ground track at first contact [deg]"),
+        "touchdown_x_from_aim_m": ("float", "first contact past the aim point [m]"),
         "stop_x_m": ("float", "where the aircraft stopped past the threshold [m]"),
     }
 )
@@ -103,8 +110,8 @@ TOUCHDOWN = _group(
 APPROACH = _group(
     {
         "gate_height_m": ("float", "height of the decision gate [m]"),
-        "gate_dy_m": ("float", "lateral deviation ΔY at the gate [m]"),
-        "gate_dz_m": ("float", "vertical deviation ΔZ at the gate [m]"),
+        "gate_dy_m": ("float", "height above the glide path ΔY at the gate [m]"),
+        "gate_dz_m": ("float", "offset right of the centreline ΔZ at the gate [m]"),
         "max_abs_dy_m": ("float", "largest |ΔY| below 100 m [m]"),
         "max_abs_dz_m": ("float", "largest |ΔZ| below 100 m [m]"),
         "stages": ("json", "the controller's stage/section/phase transitions"),
