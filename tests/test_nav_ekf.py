@@ -8,6 +8,7 @@ where it comes from.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -164,7 +165,8 @@ def test_imu_sub_stepping_reduces_the_drift():
         kf.p, kf.v, kf.c = s0.position_m, s0.velocity_m_s, E.c_rb_from_ypr(s0.ypr_rad)
         for k in range(1, 40 * 60 + 1):
             s = traj.state(k / 60.0)
-            nav._propagate(s, s.t_s - kf.t_s)   # the INS alone: no aiding
+            m = nav.sensors.sense(s)            # the INS alone: the IMU readings only
+            nav.estimator.update(replace(m, gps=None, baro_m=None, compass_rad=None))
         errs.append(np.linalg.norm(s.position_m - kf.p))
     assert errs[1] < 0.6 * errs[0]
 

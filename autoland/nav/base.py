@@ -180,39 +180,3 @@ class NoisyTruthNavigator(Navigator):
 
 
 NAVIGATORS = ("truth", "noisy", "gps-ins", "vision-ins", "vision-gps-ins")
-
-
-def make_navigator(name: str, rng: np.random.Generator, **options) -> Navigator:
-    """Build a navigator by name.
-
-    Parameters
-    ----------
-    name : str
-        One of :data:`NAVIGATORS`: ``truth``, ``noisy``, or the filter navigators
-        ``gps-ins`` (GPS + IMU + barometer + compass), ``vision-ins`` (GPS-denied: IMU +
-        barometer + compass + vision fixes) and ``vision-gps-ins`` (all).
-    rng : numpy.random.Generator
-        The navigation module's generator (split from the run's).
-    **options
-        Filter navigators: ``faults`` (a GPS fault: :class:`autoland.nav.faults.GpsFault` or
-        its dict form, e.g. ``{"gps_fault": "spoof", "start": {"height_m": 100},
-        "rate_m_s": 2.0}``), ``config`` (:class:`autoland.nav.navigators.NavConfig`) and any
-        ``NavConfig`` field (e.g. ``imu="mems"``, ``hal_m=40.0``). ``truth`` and ``noisy``
-        accept ``faults`` and ignore it (they have no GPS); other options are an error.
-
-    Raises
-    ------
-    ValueError
-        Unknown name or option.
-    """
-    if name in ("truth", "noisy"):
-        extra = sorted(set(options) - {"faults"})
-        if extra:
-            raise ValueError(f"navigator {name!r} takes no option {extra[0]!r}")
-        return TruthNavigator() if name == "truth" else NoisyTruthNavigator(rng)
-    from autoland.nav.navigators import FILTER_NAVIGATORS  # (imports this module)
-
-    cls = FILTER_NAVIGATORS.get(name)
-    if cls is None:
-        raise ValueError(f"unknown navigator {name!r}; expected one of {', '.join(NAVIGATORS)}")
-    return cls(rng, **options)

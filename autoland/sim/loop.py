@@ -21,7 +21,7 @@ from autoland.control.controller import LandingController
 from autoland.flight.model import FlightModel, TrimError
 from autoland.flight.profile import AirframeProfile, load_profile
 from autoland.flight.state import State
-from autoland.nav.base import make_navigator
+from autoland.nav.navigators import make_navigator
 from autoland.rng import module_rngs, run_seed_sequence
 from autoland.sim.recorder import Recorder
 from autoland.sim.scenario import Scenario
