@@ -29,6 +29,7 @@ from autoland.constellation import load_constellation
 from autoland.pose import crlb, solve, solve_batch
 from autoland.pose import envelope as env
 from autoland.pose import opencv as pcv
+from autoland.sensor.approach import default_mount
 
 NOISE_PX = 0.3
 RANGES_M = (200.0, 500.0, 1000.0, 2000.0, 4000.0)
@@ -47,7 +48,7 @@ def layouts() -> dict[str, np.ndarray]:
 def make_frames(b: np.ndarray, geoms: int, draws: int, seed: int):
     rng = np.random.default_rng(seed)
     e = env.Envelope(ranges_m=RANGES_M)
-    fs = env.sample_frames(b, rng, per_range=geoms, envelope=e)
+    fs = env.sample_frames(b, rng, per_range=geoms, envelope=e, mount=default_mount())
     truth = np.repeat(fs.truth, draws, axis=0)
     rng_lbl = np.repeat(fs.range_m, draws)
     img = np.repeat(fs.image_px, draws, axis=0)

@@ -34,7 +34,8 @@ from autoland.nav.sensors import TACTICAL, ImuSpec
 from autoland.nav.synthetic import CrlbVisionSource, SyntheticApproach
 from autoland.nav.vision import body_fix_from_camera
 from autoland.pose import prior_from_body, solve
-from autoland.pose.envelope import DEFAULT_CAMERA_MATRIX, DEFAULT_MOUNT
+from autoland.pose.envelope import DEFAULT_CAMERA_MATRIX
+from autoland.sensor.approach import default_mount
 
 BEACONS = load_constellation("paper-3").positions_m
 RATE = 60.0  # the loop's controller rate [Hz]
@@ -282,7 +283,7 @@ def test_vision_ins_converges_to_sub_metre_with_the_real_solver():
     body_fix_from_camera; 25 Hz from X = −900 m. Over the last 5 s (X ≈ −370 … −270 m):
     RMS position error and the filter's σ per axis below 1 m (the brief's requirement;
     measured per-axis RMS ≤ 0.25 m, σ ≤ 0.26 m along the approach, 0.05 m across)."""
-    k_cam, mount = DEFAULT_CAMERA_MATRIX, DEFAULT_MOUNT
+    k_cam, mount = DEFAULT_CAMERA_MATRIX, default_mount()
     for seed in (500, 501):
         r_nav, r_traj, r_px = (np.random.default_rng(s) for s in np.random.SeedSequence(seed)
                                .spawn(3))

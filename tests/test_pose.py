@@ -13,6 +13,9 @@ from autoland.pose import REASONS, BatchPoseFix, crlb, model, prior_from_body, s
 from autoland.pose import envelope as env
 from autoland.pose import opencv as pcv
 from autoland.pose.solver import BEHIND, ILL_CONDITIONED, NAN_INPUT, OK, TOO_FEW
+from autoland.sensor.approach import default_mount
+
+MOUNT = default_mount()  # the default airframe's camera mount
 
 K = env.DEFAULT_CAMERA_MATRIX
 DEG = np.pi / 180.0
@@ -34,12 +37,13 @@ def att_err(params, truth):
 @pytest.fixture(scope="module")
 def envelope_frames():
     """The documented envelope (50 m .. 4 km, offsets and attitude perturbations)."""
-    return env.sample_frames(beacons(), np.random.default_rng(11), per_range=30)
+    return env.sample_frames(beacons(), np.random.default_rng(11), per_range=30, mount=MOUNT)
 
 
 def frames_at(b, range_m, count, seed):
     e = env.Envelope(ranges_m=(range_m,))
-    return env.sample_frames(b, np.random.default_rng(seed), per_range=count, envelope=e)
+    return env.sample_frames(b, np.random.default_rng(seed), per_range=count, envelope=e,
+                             mount=MOUNT)
 
 
 # --- the model is frames.py's -----------------------------------------------------------------
@@ -231,13 +235,13 @@ def test_mount_gives_body_pose_and_body_prior():
     b = beacons("runway-5")
     fs = frames_at(b, 600.0, 2, seed=10)
     for k in range(len(fs)):
-        fix = solve(fs.image_px[k], b, K, mount=env.DEFAULT_MOUNT, steps=2)
+        fix = solve(fs.image_px[k], b, K, mount=MOUNT, steps=2)
         assert fix.valid
         np.testing.assert_allclose(fix.body_position_m, fs.body_position_m[k], atol=1e-5)
         np.testing.assert_allclose(fix.body_ypr_rad, fs.body_ypr_rad[k], atol=1e-9)
-        prior = prior_from_body(fs.body_position_m[k], fs.body_ypr_rad[k], env.DEFAULT_MOUNT)
+        prior = prior_from_body(fs.body_position_m[k], fs.body_ypr_rad[k], MOUNT)
         np.testing.assert_allclose(np.concatenate(prior), fs.truth[k], atol=1e-9)
-    batch = solve_batch(fs.image_px, b, K, mount=env.DEFAULT_MOUNT, steps=2)
+    batch = solve_batch(fs.image_px, b, K, mount=MOUNT, steps=2)
     np.testing.assert_allclose(batch.body_position_m, fs.body_position_m, atol=1e-5)
 
 
@@ -283,7 +287,7 @@ def test_nan_pixels():
 
 def test_collinear_beacons():
     line = np.array([[0.0, 0.5, 0.0], [300.0, 0.5, 0.0], [620.0, 0.5, 0.0], [900, 0.5, 0.0]])
-    pose = frames.camera_pose_from_body([-1000.0, 60.0, 30.0], [0, 0, 0], env.DEFAULT_MOUNT)
+    pose = frames.camera_pose_from_body([-1000.0, 60.0, 30.0], [0, 0, 0], MOUNT)
     uv, _ = frames.project_points(line, pose, K)
     for n in (3, 4):
         fix = solve(uv[:n], line[:n], K)
@@ -364,7 +368,7 @@ def test_single_solve_equals_batch_through_damped_steps(layout, monkeypatch):
     original = _single.damped_step
     monkeypatch.setattr(_single, "damped_step", lambda *a: damped.append(1) or original(*a))
     b = beacons(layout)
-    fs = env.sample_frames(b, np.random.default_rng(41), per_range=4)
+    fs = env.sample_frames(b, np.random.default_rng(41), per_range=4, mount=MOUNT)
     rng = np.random.default_rng(42)
     img = fs.noisy(0.3, rng)
     r = fs.slant_range_m()

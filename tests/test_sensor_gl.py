@@ -1,5 +1,6 @@
 """Rendered (pyrender/EGL) scene path against the analytic path; skipped without pyrender."""
 
+import math
 import os
 
 import numpy as np
@@ -9,7 +10,7 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 pytest.importorskip("pyrender")
 
 from autoland.constellation import load_constellation  # noqa: E402
-from autoland.frames import project_points  # noqa: E402
+from autoland.frames import CameraMount, project_points  # noqa: E402
 from autoland.sensor import (  # noqa: E402
     SWIR_640,
     AtmosphereOptics,
@@ -32,6 +33,12 @@ def renderer():
     r.close()
 
 
+# The test geometry: a camera looking 4° below the nose, which puts the aim point at the image
+# centre on the 3° path. With the default airframe's 0° mount the beacons sit 115 px below the
+# centre, where the renderer's depth test reports the two far ones occluded at 2500 m.
+GLIDE = GlidePath(mount=CameraMount(position_body_m=(1.0, 0.0, 0.0), pitch_rad=math.radians(-4.0)))
+
+
 def photomatrix(visibility=5000.0, seed=0):
     return Photomatrix(SWIR_640, AtmosphereOptics(visibility), Illumination.preset("day"),
                        load_constellation(), np.random.default_rng(seed))
@@ -40,7 +47,7 @@ def photomatrix(visibility=5000.0, seed=0):
 def test_gl_camera_matches_the_projection(renderer):
     # The emissive beacon lamps of the visible view sit where frames.project_points puts
     # them (1 px: the lamp is a 0.6 m sphere, rasterised).
-    pose = GlidePath().camera_pose(300.0)
+    pose = GLIDE.camera_pose(300.0)
     img = renderer.render_visible(pose).astype(float)
     uv, _ = project_points(load_constellation().positions_m, pose, SWIR_640.camera_matrix())
     red = (img[..., 0] > 200) & (img[..., 1] < 120)
@@ -56,7 +63,7 @@ def test_gl_background_agrees_with_the_analytic_scene(renderer):
     # Same runway, ground and air light: away from the markings, hangars and ridge the two
     # background maps agree to 1 % (the analytic map is bilinear on an 8 px grid).
     pm = photomatrix()
-    pose = GlidePath().camera_pose(1000.0)
+    pose = GLIDE.camera_pose(1000.0)
     gl = renderer.background_rate(pm, pose)
     ana = pm.background_rate_map(pose)
     assert np.median(gl / ana) == pytest.approx(1.0, abs=0.01)
@@ -67,7 +74,7 @@ def test_gl_background_agrees_with_the_analytic_scene(renderer):
 def test_both_paths_agree_on_each_beacon_signal(renderer, distance):
     # Issue: within 5 %. Measured flux (detector fit) averaged over 12 frames per path; the
     # statistical error of the mean at these SNRs is < 1 %.
-    pose = GlidePath().camera_pose(distance)
+    pose = GLIDE.camera_pose(distance)
     pm_a, pm_g = photomatrix(seed=1), photomatrix(seed=2)
     t = pm_a.auto_exposure(pose)
     bg = renderer.background_rate(pm_g, pose)

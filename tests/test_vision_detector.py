@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from autoland.constellation import Beacon, Constellation, load_constellation
-from autoland.frames import CameraPose
+from autoland.frames import CameraMount, CameraPose
 from autoland.sensor.approach import GlidePath
 from autoland.sensor.atmosphere import AtmosphereOptics
 from autoland.sensor.camera import SWIR_640
@@ -14,7 +14,9 @@ from autoland.sensor.illumination import Illumination
 from autoland.sensor.photomatrix import Distractor, Photomatrix
 from autoland.vision.detector import Detector, DetectorConfig
 
-GLIDE = GlidePath()
+# The test geometry: a camera looking 4° below the nose, which puts the aim point at the image
+# centre on the 3° path (the thresholds below were set on it).
+GLIDE = GlidePath(mount=CameraMount(position_body_m=(1.0, 0.0, 0.0), pitch_rad=np.radians(-4.0)))
 
 # Lights that are not beacons: runway edge lights (1 % of a beacon), approach lights, apron and
 # building floodlights, a sun glint on wet ground (extended, very bright).

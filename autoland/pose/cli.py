@@ -26,10 +26,13 @@ def cli() -> None:
 @click.option("--max-range", type=click.FloatRange(min=50.0), default=4000.0,
               show_default=True, help="Acquisition range [m]: the sweep runs 50 m to this.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Random seed.")
+@click.option("--aircraft", default="autoland-uav", show_default=True,
+              help="Airframe profile whose camera mount the frames are taken with.")
 def study(layout: str, noise_px: float, out_dir: Path, per_range: int, trials: int,
-          max_range: float, seed: int) -> None:
+          max_range: float, seed: int, aircraft: str) -> None:
     """Sweep the approach envelope; write the zero-approximation / convergence / CRLB table."""
     from autoland.constellation import ConstellationError, load_constellation
+    from autoland.flight.profile import ProfileError, load_profile
     from autoland.pose import envelope
     from autoland.pose import study as study_mod
 
@@ -40,11 +43,15 @@ def study(layout: str, noise_px: float, out_dir: Path, per_range: int, trials: i
     if len(const) < 3:
         raise click.BadParameter(f"{const.name} has {len(const)} beacons; the pose needs 3 or "
                                  "more", param_hint="--layout")
+    try:
+        mount = load_profile(aircraft).mount
+    except (FileNotFoundError, ProfileError) as exc:
+        raise click.BadParameter(str(exc), param_hint="--aircraft") from None
     ranges = tuple(r for r in envelope.DEFAULT_RANGES_M if r < max_range) + (max_range,)
     env = envelope.Envelope(ranges_m=ranges)
     result = study_mod.run_study(const.positions_m, noise_px=noise_px, per_range=per_range,
                                  trials=trials, seed=seed, envelope=env,
-                                 layout_name=const.name)
+                                 layout_name=const.name, mount=mount)
     if not result.rows:
         raise click.UsageError("no frame of the envelope had every beacon in the image")
     try:

@@ -5,7 +5,7 @@ Frames are made with :func:`autoland.frames.camera_pose_from_body` and
 checked against the project's one definition of the camera.
 
 Default camera: 640×512 InGaAs, 15 µm pixels, f = 25 mm (focal 1666.7 px), principal point
-at the centre, mounted 1.5 m ahead of the reference point and looking 4° below the nose.
+at the centre. Its mount is the airframe's (the profile's ``[camera_mount]``), passed in.
 Approach: 3° glide path to an aim point 150 m past the threshold.
 """
 
@@ -29,7 +29,6 @@ _F_PX = FOCAL_LENGTH_M / PIXEL_PITCH_M
 DEFAULT_CAMERA_MATRIX: FloatArray = np.array(
     [[_F_PX, 0.0, IMAGE_SIZE_PX[0] / 2.0], [0.0, _F_PX, IMAGE_SIZE_PX[1] / 2.0], [0.0, 0.0, 1.0]]
 )
-DEFAULT_MOUNT = frames.CameraMount(position_body_m=(1.5, 0.0, 0.3), pitch_rad=-4.0 * DEG)
 DEFAULT_RANGES_M = (50.0, 100.0, 200.0, 400.0, 700.0, 1000.0, 1500.0, 2000.0, 3000.0, 4000.0)
 
 
@@ -121,7 +120,8 @@ def sample_frames(
     per_range: int = 100,
     envelope: Envelope | None = None,
     camera_matrix: FloatArray = DEFAULT_CAMERA_MATRIX,
-    mount: frames.CameraMount = DEFAULT_MOUNT,
+    *,
+    mount: frames.CameraMount,
     size_px: tuple[int, int] = IMAGE_SIZE_PX,
 ) -> FrameSet:
     """Draw frames over the envelope, keeping those with every beacon in the image.
@@ -139,7 +139,7 @@ def sample_frames(
     camera_matrix : ndarray (3, 3)
         Intrinsics [px].
     mount : frames.CameraMount
-        Camera mount on the airframe.
+        Camera mount on the airframe (its profile's).
     size_px : tuple of int
         Image width and height [px].
     """

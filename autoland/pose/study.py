@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from autoland import frames
 from autoland.pose import envelope as env_mod
 from autoland.pose.solver import crlb, solve_batch
 
@@ -88,6 +89,8 @@ def run_study(
     seed: int = 0,
     envelope: env_mod.Envelope | None = None,
     layout_name: str = "",
+    *,
+    mount: frames.CameraMount,
 ) -> StudyResult:
     """Run the sweep.
 
@@ -107,11 +110,13 @@ def run_study(
         Approach envelope (ranges, offsets, attitude perturbations).
     layout_name : str
         Label for the output.
+    mount : frames.CameraMount
+        Camera mount of the airframe (its profile's).
     """
     rng = np.random.default_rng(seed)
     env = envelope or env_mod.Envelope()
     beacons_m = np.asarray(beacons_m, dtype=float)
-    fs = env_mod.sample_frames(beacons_m, rng, per_range=per_range, envelope=env)
+    fs = env_mod.sample_frames(beacons_m, rng, per_range=per_range, envelope=env, mount=mount)
     k = fs.camera_matrix
     rows = []
     for rng_x in env.ranges_m:

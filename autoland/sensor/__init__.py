@@ -12,7 +12,7 @@ Public API::
     frame = pm.render(pose, roi=predicted)  # tracking windows
 """
 
-from autoland.sensor.approach import DEFAULT_MOUNT, GlidePath
+from autoland.sensor.approach import GlidePath, default_mount
 from autoland.sensor.atmosphere import (
     EXTINCTION_MODELS,
     AtmosphereOptics,
@@ -35,8 +35,8 @@ from autoland.sensor.scene import AnalyticScene
 
 __all__ = [
     "AnalyticScene", "AtmosphereOptics", "BeaconSignals", "CAMERA_PRESETS", "Camera",
-    "DEFAULT_MOUNT", "Distractor", "EXTINCTION_MODELS", "Emitter", "Frame", "GlidePath",
+    "Distractor", "EXTINCTION_MODELS", "Emitter", "Frame", "GlidePath",
     "Illumination", "Photomatrix", "PowerDecision", "PowerLaw", "SWIR_640",
-    "acquisition_range", "camera_preset", "db_per_km", "fog_extinction",
+    "acquisition_range", "camera_preset", "db_per_km", "default_mount", "fog_extinction",
     "meteorological_minimum", "photon_energy_j", "rain_extinction", "snow_extinction",
 ]

@@ -4,20 +4,28 @@ The aircraft's body reference point flies a glide path of angle γ toward the ai
 (X = ``aim_x_m``) at ``touchdown_height_m`` above the runway; at horizontal distance d before
 the aim point it is at X = aim − d, Y = touchdown height + d tan γ, Z = lateral offset. The
 camera pose comes from :func:`autoland.frames.camera_pose_from_body` with the airframe's
-camera mount.
+camera mount (its profile's ``[camera_mount]``; :func:`default_mount` is the default airframe's).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
 from autoland.frames import CameraMount, CameraPose, camera_pose_from_body
 
-# Until the airframe profiles (aircraft/) carry a mount: a nose camera 1 m ahead of the body
-# reference point, looking 4° below the body axis.
-DEFAULT_MOUNT = CameraMount(position_body_m=(1.0, 0.0, 0.0), pitch_rad=float(np.radians(-4.0)))
+#: The airframe whose camera mount the sensor studies use when they are not given one.
+DEFAULT_AIRCRAFT = "autoland-uav"
+
+
+@lru_cache(maxsize=1)
+def default_mount() -> CameraMount:
+    """The camera mount of the :data:`DEFAULT_AIRCRAFT` profile."""
+    from autoland.flight.profile import load_profile  # (the profile is the one source)
+
+    return load_profile(DEFAULT_AIRCRAFT).mount
 
 
 @dataclass(frozen=True)
@@ -35,14 +43,14 @@ class GlidePath:
     touchdown_height_m : float
         Height of the body reference point at the aim point [m].
     mount : CameraMount
-        Camera mounting on the airframe.
+        Camera mounting on the airframe (default: :func:`default_mount`).
     """
 
     glide_deg: float = 3.0
     aim_x_m: float = 60.0
     pitch_deg: float = 1.0
     touchdown_height_m: float = 1.0
-    mount: CameraMount = field(default=DEFAULT_MOUNT)
+    mount: CameraMount = field(default_factory=default_mount)
 
     def __post_init__(self) -> None:
         if not 0.0 < self.glide_deg < 45.0:

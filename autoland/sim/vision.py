@@ -129,7 +129,13 @@ class VisionPipeline:
         sensor_rng: np.random.Generator,
         vision_rng: np.random.Generator,
     ):
-        from autoland.sensor import AtmosphereOptics, Illumination, Photomatrix, PowerLaw
+        from autoland.sensor import (
+            AtmosphereOptics,
+            GlidePath,
+            Illumination,
+            Photomatrix,
+            PowerLaw,
+        )
         from autoland.sensor.camera import camera_preset
         from autoland.sensor.exposure import AutoExposure
         from autoland.vision import Detector
@@ -150,7 +156,8 @@ class VisionPipeline:
             sensor_rng,
         )
         if config.power == "auto":
-            decision = PowerLaw().decide(self.photomatrix)
+            # Decided for the camera this airframe carries.
+            decision = PowerLaw().decide(self.photomatrix, GlidePath(mount=mount))
             self.photomatrix.set_power(decision.power_w)
         elif not isinstance(config.power, str):
             self.photomatrix.set_power(float(config.power))
