@@ -1,63 +1,9 @@
 """Error-state extended Kalman filter (INS mechanisation in the runway frame).
 
-Nominal state (propagated with the IMU): position p and velocity v of the CG in the runway
-frame [m, m/s], attitude as the DCM C = C_rb (runway ← body FRD), accelerometer and gyro biases
-b_a [m/s²], b_g [rad/s], the barometer bias b_h [m], the compass (heading) bias b_ψ [rad] and,
-for navigators that use GPS, the GPS position bias b_gps [m] (runway axes).
-
-Error state δx = true − estimate, 17 or 20 components, index constants below::
-
-    δp (0:3), δv (3:6), δθ (6:9), δb_a (9:12), δb_g (12:15), δb_h (15), δb_ψ (16),
-    δb_gps (17:20, optional)
-
-The attitude error δθ is a small rotation in the runway frame (a "global" error):
-C_true = Exp(δθ) Ĉ. The usual 15-state INS error model plus the three aiding-sensor bias
-blocks, which are needed for consistency -- a slowly varying barometer, compass or GPS bias
-fused as if it were white noise makes the filter over-confident.
-
-Mechanisation (flat, non-rotating runway frame; gravity (0, −g, 0); Earth rate, transport rate,
-Coriolis and the change of the gravity direction over the approach are neglected -- 15 °/h,
-2Ω×v ≈ 3 mm/s², ~3·10⁻⁴ rad over 2 km). The synthetic truth is generated the same way; the
-JSBSim truth differs by a few mm/s² (its local gravity, the Coriolis term), which the
-accelerometer-bias states (0.5 mg ⊕ scale factor · g, 1-σ) absorb. Over an IMU interval Δt
-with the interval-average readings ω̃, f̃::
-
-    ω = ω̃ − b_g,  f = f̃ − b_a
-    C₁ = C₀ Exp(ω Δt)
-    a  = ½ (C₀ + C₁) f + g         (trapezoid: second order in Δt)
-    v₁ = v₀ + a Δt,   p₁ = p₀ + ½ (v₀ + v₁) Δt
-
-Error dynamics (continuous time, F = I + A Δt)::
-
-    δṗ = δv
-    δv̇ = −[C f ×] δθ − C δb_a − C n_a
-    δθ̇ = −C δb_g − C n_g
-    biases: random walks (δḃ = w)
-
-The sensor biases are Gauss–Markov processes with correlation times of 100–600 s; over an
-approach the filter models each as a random walk of the same short-time spectral density 2σ²/τ
-(slightly conservative beyond τ). Scale-factor errors are not estimated; their effect is
-carried as extra process noise (``scale_factor_time_s``, see :class:`ProcessNoise`).
-
-Covariance propagation is deferred: over an interval the blocks of ∫A dt are linear in
-∫C f dt, ∫C dt and ∫dt, so these are accumulated at every IMU reading and P is propagated once
-(Φ = I + S + ½S², see :meth:`ErrorStateEkf.flush`) every ``covariance_interval_s`` (0.1 s) and
-before any update -- the usual split of a fast mechanisation and a slower covariance cycle.
-
-Updates: each measurement is first gated by its normalised innovation squared (NIS) against a
-χ² quantile. Vector measurements (GPS position + velocity, vision pose) use the Joseph-form
-EKF update -- the arithmetic of filterpy's :meth:`ExtendedKalmanFilter.update`, whose object
-holds the error state and covariance here; ``use_filterpy=True`` routes them through that
-method itself (same numbers, slower) -- with S factorised by Cholesky (LAPACK ``dposv``, which
-also refuses an S that is not positive definite), and scalar ones (barometer, compass) a
-rank-one update. After each update the error state is injected into the nominal state and
-reset to zero (the reset's covariance Jacobian on the attitude block, I + ½[δθ̂×] for this
-left error, is taken as the identity: δθ̂ is milliradians; the navigators iterate the rare
-large vision corrections instead, see ``FilterNavigator._iterate_vision``).
-
-Speed: the nominal state lives in Python floats (the mechanisation is ~60 flops on 3-vectors
-and a 3×3 matrix; as numpy calls it costs several times more); see
-``benchmarks/results/nav.txt``.
+Nominal state: CG position and velocity (runway frame), attitude C_rb, accelerometer and gyro
+biases, barometer and compass biases and, with GPS, the GPS position bias; error state
+δx = true − estimate with the index constants below. Mechanisation, error dynamics, the
+deferred covariance propagation and the update forms are derived in ``docs/navigation.md``.
 """
 
 from __future__ import annotations
@@ -344,16 +290,6 @@ class ErrorStateEkf:
         """GPS position bias estimate [m] (zeros without GPS states)."""
         return np.array(self._b_gps)
 
-    @property
-    def last_gyro(self) -> FloatArray:
-        """Last gyro reading used [rad/s]."""
-        return np.array(self._last_gyro)
-
-    @property
-    def last_accel(self) -> FloatArray:
-        """Last accelerometer reading used [m/s²]."""
-        return np.array(self._last_accel)
-
     def snapshot(self) -> tuple:
         """The nominal state, for :meth:`restore` (covariance not included)."""
         return (self._p, self._v, self._c, self._ba, self._bg, self.b_baro, self.b_mag,
@@ -552,10 +488,6 @@ class ErrorStateEkf:
         self._pend_qa = self._pend_qg = 0.0
 
     # -- updates ------------------------------------------------------------------------------
-    def innovation_covariance(self, h: FloatArray, r: FloatArray) -> FloatArray:
-        """S = H P Hᵀ + R."""
-        return h @ self.P @ h.T + r
-
     def innovation(self, y: FloatArray, h: FloatArray, r: FloatArray) -> Innovation:
         """The quantities of an update before it is applied: S, S⁻¹[HP | y] and the NIS.
 

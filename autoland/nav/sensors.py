@@ -286,16 +286,6 @@ class Imu:
         """Total bias now (gyro [rad/s] ×3, accelerometer [m/s²] ×3), turn-on + in-run."""
         return np.array(self._turn_on) + np.array(self._gm)
 
-    @property
-    def gyro_bias(self) -> FloatArray:
-        """Total gyro bias now [rad/s]."""
-        return self.bias[:3]
-
-    @property
-    def accel_bias(self) -> FloatArray:
-        """Total accelerometer bias now [m/s²]."""
-        return self.bias[3:]
-
     def reset(self, truth: State) -> None:
         """Remember the truth at the start of the first interval."""
         self._last = truth.body_rates_rad_s.tolist() + truth.specific_force_m_s2.tolist()

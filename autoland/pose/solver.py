@@ -32,13 +32,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from autoland import frames
+from autoland.chi2 import chi2_quantile
 from autoland.pose import _single, model
 from autoland.pose.zero import layout_is_collinear, zero_approximation
 
@@ -65,17 +65,10 @@ _MAX_DAMPING_TRIES = 6
 _PI, _TWO_PI = math.pi, 2.0 * math.pi
 
 
-@lru_cache(maxsize=32)
-def _chi2_gate(dof: int, probability: float) -> float:
-    from scipy.special import chdtri
-
-    return float(chdtri(dof, 1.0 - probability))
-
-
 def residual_gate(n_beacons: int) -> float:
     """The residual test's gate on Σ (r/σ)² for a fix from ``n_beacons`` beacons: the
     χ² quantile at :data:`RESIDUAL_PROBABILITY` with 2n − 6 degrees of freedom (at least 2)."""
-    return _chi2_gate(max(2 * int(n_beacons) - 6, 2), RESIDUAL_PROBABILITY)
+    return chi2_quantile(max(2 * int(n_beacons) - 6, 2), RESIDUAL_PROBABILITY)
 
 
 @dataclass(frozen=True)
@@ -698,7 +691,7 @@ def solve(
     else:
         gate = ctx.gates.get(RESIDUAL_PROBABILITY)
         if gate is None:
-            gate = ctx.gates[RESIDUAL_PROBABILITY] = _chi2_gate(max(2 * n - 6, 2),
+            gate = ctx.gates[RESIDUAL_PROBABILITY] = chi2_quantile(max(2 * n - 6, 2),
                                                                 RESIDUAL_PROBABILITY)
         reason = RESIDUAL if chi2 > gate else OK
     # One array for the fix, the start and camera_from_runway (a signed permutation of the
