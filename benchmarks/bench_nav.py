@@ -32,7 +32,7 @@ import numpy as np
 from _results import machine_line, publish
 
 from autoland.constellation import load_constellation
-from autoland.nav import TruthNavigator, make_navigator
+from autoland.nav import Measurements, TruthNavigator, make_navigator
 from autoland.nav.synthetic import CrlbVisionSource, SyntheticApproach
 from autoland.pose.envelope import DEFAULT_CAMERA_MATRIX
 
@@ -108,13 +108,19 @@ def bench_parts(states, repeats: int) -> list[tuple[str, float]]:
     f3.covariance_interval_s = 1e18
     rows.append(("  predict + covariance propagation (flush), each",
                  _median(lambda: _per_call(flush_once, n), repeats)))
-    for label, meth in (("  GPS epoch (position + velocity + tests)", "_gps_epoch"),
-                        ("  barometer update", "_baro_update"),
-                        ("  compass update", "_compass_update"),
-                        ("  building the NavEstimate", "_estimate")):
-        other = copy.deepcopy(nav)
-        rows.append((label, _median(lambda other=other, meth=meth: _per_call(
-            lambda: getattr(other, meth)(s), n // 4), repeats)))
+    # The estimator's parts at s.t_s, each with a fresh sensor reading (its cost included).
+    sensors = copy.deepcopy(nav.sensors)
+    m = Measurements(s.t_s, airspeed_m_s=s.airspeed_m_s, radio_altitude_m=s.height_agl_m,
+                     weight_on_wheels=s.weight_on_wheels)
+    for label, call in (
+            ("  GPS epoch (position + velocity + tests)",
+             lambda e: e._gps_update(s.t_s, sensors.gps.sample(s))),
+            ("  barometer update", lambda e: e._baro_update(s.t_s, sensors.baro.sample(s))),
+            ("  compass update", lambda e: e._compass_update(s.t_s, sensors.compass.sample(s))),
+            ("  building the NavEstimate", lambda e: e._estimate(m))):
+        other = copy.deepcopy(nav.estimator)
+        rows.append((label, _median(lambda other=other, call=call: _per_call(
+            lambda: call(other), n // 4), repeats)))
     return rows
 
 
