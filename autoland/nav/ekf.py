@@ -58,6 +58,21 @@ def exp_so3(phi: FloatArray) -> FloatArray:
     ])
 
 
+def _exp_floats(x: float, y: float, z: float) -> tuple[float, ...]:
+    """Exp(φ) of the rotation vector φ = (x, y, z) [rad] by Rodrigues, row-major in floats
+    (the INS hot path)."""
+    a2 = x * x + y * y + z * z
+    if a2 < 1e-16:
+        sa, k = 1.0, 0.5
+    else:
+        a = math.sqrt(a2)
+        sa, k = math.sin(a) / a, (1.0 - math.cos(a)) / a2
+    kxy, kxz, kyz = k * x * y, k * x * z, k * y * z
+    return (1.0 - k * (y * y + z * z), kxy - sa * z, kxz + sa * y,
+            kxy + sa * z, 1.0 - k * (x * x + z * z), kyz - sa * x,
+            kxz - sa * y, kyz + sa * x, 1.0 - k * (x * x + y * y))
+
+
 def log_so3(c: FloatArray) -> FloatArray:
     """Rotation vector φ [rad] of a rotation matrix (inverse of :func:`exp_so3`, |φ| < π)."""
     cos_a = min(max(0.5 * (c[0, 0] + c[1, 1] + c[2, 2] - 1.0), -1.0), 1.0)
@@ -374,20 +389,7 @@ class ErrorStateEkf:
         fx = accel_m_s2[0] - ba[0]
         fy = accel_m_s2[1] - ba[1]
         fz = accel_m_s2[2] - ba[2]
-        # Exp(ω Δt), Rodrigues.
-        x, y, z = wx * dt, wy * dt, wz * dt
-        a2 = x * x + y * y + z * z
-        if a2 < 1e-16:
-            sa, k = 1.0, 0.5
-        else:
-            a = math.sqrt(a2)
-            sa, k = math.sin(a) / a, (1.0 - math.cos(a)) / a2
-        d00, d11, d22 = 1.0 - k * (y * y + z * z), 1.0 - k * (x * x + z * z), \
-            1.0 - k * (x * x + y * y)
-        kxy, kxz, kyz = k * x * y, k * x * z, k * y * z
-        d01, d10 = kxy - sa * z, kxy + sa * z
-        d02, d20 = kxz + sa * y, kxz - sa * y
-        d12, d21 = kyz - sa * x, kyz + sa * x
+        d00, d01, d02, d10, d11, d12, d20, d21, d22 = _exp_floats(wx * dt, wy * dt, wz * dt)
         c00, c01, c02, c10, c11, c12, c20, c21, c22 = self._c
         n00 = c00 * d00 + c01 * d10 + c02 * d20
         n01 = c00 * d01 + c01 * d11 + c02 * d21
@@ -612,19 +614,7 @@ class ErrorStateEkf:
         p, v = self._p, self._v
         self._p = [p[0] + d[0], p[1] + d[1], p[2] + d[2]]
         self._v = [v[0] + d[3], v[1] + d[4], v[2] + d[5]]
-        x, y, z = d[6], d[7], d[8]
-        a2 = x * x + y * y + z * z
-        if a2 < 1e-16:
-            sa, k = 1.0, 0.5
-        else:
-            a = math.sqrt(a2)
-            sa, k = math.sin(a) / a, (1.0 - math.cos(a)) / a2
-        e00, e11, e22 = 1.0 - k * (y * y + z * z), 1.0 - k * (x * x + z * z), \
-            1.0 - k * (x * x + y * y)
-        kxy, kxz, kyz = k * x * y, k * x * z, k * y * z
-        e01, e10 = kxy - sa * z, kxy + sa * z
-        e02, e20 = kxz + sa * y, kxz - sa * y
-        e12, e21 = kyz - sa * x, kyz + sa * x
+        e00, e01, e02, e10, e11, e12, e20, e21, e22 = _exp_floats(d[6], d[7], d[8])
         c00, c01, c02, c10, c11, c12, c20, c21, c22 = self._c
         self._c = [  # Exp(δθ) C
             e00 * c00 + e01 * c10 + e02 * c20, e00 * c01 + e01 * c11 + e02 * c21,

@@ -383,6 +383,45 @@ class Imu:
 # Scalar aiding sensors
 
 
+class BiasedScalarSensor:
+    """A scalar reading: the true value + a constant turn-on bias + a Gauss–Markov drift +
+    white noise (the barometer's and the compass's error model).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        This sensor's generator (draws the turn-on bias, then the drift's start).
+    noise : float
+        1-σ white noise per reading [SI].
+    turn_on_bias : float
+        1-σ constant bias [SI].
+    bias_instability : float
+        1-σ Gauss–Markov drift [SI].
+    bias_time_s : float
+        Its correlation time [s].
+    """
+
+    def __init__(self, rng: np.random.Generator, noise: float, turn_on_bias: float,
+                 bias_instability: float, bias_time_s: float):
+        self.rng = rng
+        self._noise = noise
+        self.turn_on = float(rng.normal(0.0, turn_on_bias))
+        self.gm = GaussMarkov(rng, bias_instability, bias_time_s)
+        self._t: float | None = None
+
+    @property
+    def bias(self) -> float:
+        """Total bias now [SI]."""
+        return self.turn_on + float(self.gm.value)
+
+    def reading(self, truth: State, value: float) -> float:
+        """``value`` [SI] read at ``truth.t_s``, the drift advanced since the last reading."""
+        if self._t is not None:
+            self.gm.step(truth.t_s - self._t)
+        self._t = truth.t_s
+        return value + self.bias + self._noise * float(self.rng.standard_normal())
+
+
 @dataclass(frozen=True)
 class BaroSpec:
     """Barometric altimeter figures (1-σ).
@@ -408,7 +447,7 @@ class BaroSpec:
     rate_hz: float = 10.0
 
 
-class Barometer:
+class Barometer(BiasedScalarSensor):
     """Barometric height: the runway-frame height Y of the CG (height above the threshold)
     plus bias and noise. Pressure-altitude errors proportional to height (non-standard
     temperature) are not modelled.
@@ -420,24 +459,17 @@ class Barometer:
     """
 
     def __init__(self, rng: np.random.Generator, spec: BaroSpec | None = None):
-        self.spec = spec or BaroSpec()
-        self.rng = rng
-        self.turn_on = float(rng.normal(0.0, self.spec.turn_on_bias_m))
-        self.gm = GaussMarkov(rng, self.spec.bias_instability_m, self.spec.bias_time_s)
-        self._t: float | None = None
+        self.spec = s = spec or BaroSpec()
+        super().__init__(rng, s.noise_m, s.turn_on_bias_m, s.bias_instability_m, s.bias_time_s)
 
     @property
     def bias_m(self) -> float:
         """Total bias now [m]."""
-        return self.turn_on + float(self.gm.value)
+        return self.bias
 
     def sample(self, truth: State) -> float:
         """Barometric height [m] at ``truth.t_s``."""
-        if self._t is not None:
-            self.gm.step(truth.t_s - self._t)
-        self._t = truth.t_s
-        return float(truth.position_m[1]) + self.bias_m + self.spec.noise_m * float(
-            self.rng.standard_normal())
+        return self.reading(truth, float(truth.position_m[1]))
 
 
 @dataclass(frozen=True)
@@ -465,7 +497,7 @@ class CompassSpec:
     rate_hz: float = 10.0
 
 
-class Compass:
+class Compass(BiasedScalarSensor):
     """Magnetometer heading, already converted to yaw relative to the runway (known
     declination and runway heading): truth yaw + bias + noise, wrapped to [−π, π).
 
@@ -476,24 +508,18 @@ class Compass:
     """
 
     def __init__(self, rng: np.random.Generator, spec: CompassSpec | None = None):
-        self.spec = spec or CompassSpec()
-        self.rng = rng
-        self.turn_on = float(rng.normal(0.0, self.spec.turn_on_bias_rad))
-        self.gm = GaussMarkov(rng, self.spec.bias_instability_rad, self.spec.bias_time_s)
-        self._t: float | None = None
+        self.spec = s = spec or CompassSpec()
+        super().__init__(rng, s.noise_rad, s.turn_on_bias_rad, s.bias_instability_rad,
+                         s.bias_time_s)
 
     @property
     def bias_rad(self) -> float:
         """Total bias now [rad]."""
-        return self.turn_on + float(self.gm.value)
+        return self.bias
 
     def sample(self, truth: State) -> float:
         """Yaw relative to the runway [rad] at ``truth.t_s``."""
-        if self._t is not None:
-            self.gm.step(truth.t_s - self._t)
-        self._t = truth.t_s
-        y = float(truth.ypr_rad[0]) + self.bias_rad + self.spec.noise_rad * float(
-            self.rng.standard_normal())
+        y = self.reading(truth, float(truth.ypr_rad[0]))
         return (y + math.pi) % (2.0 * math.pi) - math.pi
 
 
