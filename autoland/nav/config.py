@@ -131,7 +131,14 @@ class NavConfig:
 
 
 def as_config(config: NavConfig | None, overrides: dict[str, Any]) -> NavConfig:
-    """``config`` (default: :class:`NavConfig`) with the fields in ``overrides`` replaced.
+    """``config`` with the fields in ``overrides`` replaced.
+
+    Parameters
+    ----------
+    config : NavConfig or None
+        The starting options (None: the defaults).
+    overrides : dict
+        :class:`NavConfig` field names and values.
 
     Raises
     ------

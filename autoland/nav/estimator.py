@@ -103,7 +103,13 @@ class EkfNavigator:
     def update(self, m: Measurements) -> NavEstimate:
         """Propagate through the tick's IMU readings, apply its aiding measurements and return
         the estimate at ``m.t_s``: the last estimate for an earlier time, a fresh estimate
-        (with the vision fixes added since) without propagation or aiding for the same time."""
+        (with the vision fixes added since) without propagation or aiding for the same time.
+
+        Parameters
+        ----------
+        m : Measurements
+            This tick's measurements (the first carries the alignment).
+        """
         if self.filter is None:
             self._initialise(m.t_s, m.alignment)
         else:

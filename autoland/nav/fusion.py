@@ -92,8 +92,17 @@ class VisionFusion:
 
     def fuse(self, kf: E.ErrorStateEkf, t_s, body_position_m, body_ypr_rad, covariance_6x6
              ) -> bool:
-        """Gate and apply one fix (the arguments of
-        :meth:`~autoland.nav.estimator.EkfNavigator.add_vision_fix`); True if it was used."""
+        """Gate and apply one fix; True if it was used.
+
+        Parameters
+        ----------
+        kf : ErrorStateEkf
+            The filter to update.
+        t_s, body_position_m, body_ypr_rad, covariance_6x6
+            The fix: time of validity [s], body position [m], yaw/pitch/roll [rad] and their
+            covariance [m², m·rad, rad²] (as
+            :meth:`~autoland.nav.estimator.EkfNavigator.add_vision_fix` takes them).
+        """
         try:
             parsed = _parse_fix(t_s, body_position_m, body_ypr_rad, covariance_6x6)
         except (TypeError, ValueError, OverflowError):
@@ -137,7 +146,13 @@ class VisionFusion:
         return ok
 
     def check_lost(self, t_s: float) -> None:
-        """Record "vision lost" once no fix has been accepted for ``vision_lost_after_s``."""
+        """Record "vision lost" once no fix has been accepted for ``vision_lost_after_s``.
+
+        Parameters
+        ----------
+        t_s : float
+            Filter time [s].
+        """
         if self._tracking and t_s - self._last_s > self.config.vision_lost_after_s:
             self._tracking = False
             self.log.event(t_s, f"vision lost: no fix for {self.config.vision_lost_after_s:g} s")

@@ -51,7 +51,15 @@ class InnovationMeanTest:
         self.last = math.nan
 
     def add(self, y: FloatArray, s: FloatArray) -> bool:
-        """Add one innovation (y [SI], S [SI²]); True if the window is full and T > threshold."""
+        """Add one innovation; True if the window is full and T > threshold.
+
+        Parameters
+        ----------
+        y : ndarray (dof,)
+            Innovation [SI].
+        s : ndarray (dof, dof)
+            Its covariance [SI²].
+        """
         i = self._k % self.window
         self._ys += y - self._y[i]
         self._ss += s - self._s[i]
@@ -103,8 +111,16 @@ class GpsIntegrity:
         self._spoof_streak = 0
 
     def usable(self, t_s: float, has_fix: bool) -> bool:
-        """Whether a GPS epoch at ``t_s`` [s] is to be used: not excluded and with a fix
-        (records GPS lost and regained)."""
+        """Whether a GPS epoch is to be used: not excluded and with a fix (records GPS lost
+        and regained).
+
+        Parameters
+        ----------
+        t_s : float
+            Time of the epoch [s].
+        has_fix : bool
+            The receiver delivered a fix.
+        """
         if self.excluded:
             return False
         if not has_fix:
@@ -162,21 +178,43 @@ class GpsIntegrity:
 
 def protection_levels(position_covariance: FloatArray, k_h: float, k_v: float
                       ) -> tuple[float, float]:
-    """(HPL, VPL) [m] of a runway-frame position covariance (3, 3) [m²] with the multipliers
-    ``k_h`` and ``k_v`` [-] (the horizontal plane is X, Z)."""
+    """(HPL, VPL) [m] of a runway-frame position covariance (the horizontal plane is X, Z).
+
+    Parameters
+    ----------
+    position_covariance : ndarray (3, 3)
+        Position covariance [m²].
+    k_h, k_v : float
+        Multipliers of the horizontal semi-major and the vertical sigma [-].
+    """
     (a, _, c), (_, y, _), (_, _, b) = position_covariance.tolist()
     lam = 0.5 * (a + b) + math.sqrt(max(0.25 * (a - b) ** 2 + c * c, 0.0))
     return k_h * math.sqrt(max(lam, 0.0)), k_v * math.sqrt(max(y, 0.0))
 
 
 def lateral_protection_level(position_covariance: FloatArray, k_v: float) -> float:
-    """LPL [m]: ``k_v`` [-] times σ_Z, the one-dimensional multiplier across the runway, of a
-    runway-frame position covariance (3, 3) [m²]."""
+    """LPL [m]: ``k_v`` times σ_Z, the one-dimensional multiplier across the runway.
+
+    Parameters
+    ----------
+    position_covariance : ndarray (3, 3)
+        Runway-frame position covariance [m²].
+    k_v : float
+        Multiplier [-].
+    """
     return k_v * math.sqrt(max(position_covariance[2, 2], 0.0))
 
 
 def quad3(s: FloatArray, y: FloatArray) -> float:
-    """yᵀ S⁻¹ y for a symmetric 3×3 S (adjugate, in floats; inf if S is singular)."""
+    """yᵀ S⁻¹ y for a symmetric 3×3 S (adjugate, in floats; inf if S is singular).
+
+    Parameters
+    ----------
+    s : ndarray (3, 3)
+        Symmetric matrix [SI²].
+    y : ndarray (3,)
+        Vector [SI].
+    """
     (a, b, c), (_, d, e), (_, _, f) = s.tolist()
     x, u, w = y.tolist()
     ca, cb, cc = d * f - e * e, c * e - b * f, b * e - c * d

@@ -28,15 +28,43 @@ class NavLog:
         self.innovations: list[tuple[float, str, float, int, bool]] = []
 
     def event(self, t_s: float, text: str) -> None:
-        """Record an event at ``t_s`` [s]."""
+        """Record an event.
+
+        Parameters
+        ----------
+        t_s : float
+            When [s].
+        text : str
+            What happened.
+        """
         self.events.append((float(t_s), text))
 
     def count(self, key: str) -> None:
-        """Add one to the count ``key``."""
+        """Add one to a count.
+
+        Parameters
+        ----------
+        key : str
+            The count's name.
+        """
         self.stats[key] = self.stats.get(key, 0) + 1
 
     def update(self, t_s: float, kind: str, nis: float, dof: int, ok: bool) -> None:
-        """Record one gated update at ``t_s`` [s] with its NIS [-] and dof [-]."""
+        """Record one gated update.
+
+        Parameters
+        ----------
+        t_s : float
+            Time of the measurement [s].
+        kind : str
+            Measurement kind (``gps position``, ``baro``, ``vision``, ...).
+        nis : float
+            Normalised innovation squared [-].
+        dof : int
+            Its degrees of freedom [-].
+        ok : bool
+            Whether it passed the gate.
+        """
         self.count(f"{kind} {'accepted' if ok else 'rejected'}")
         if self.record_innovations:
             self.innovations.append((t_s, kind, nis, dof, ok))

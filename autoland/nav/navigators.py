@@ -101,17 +101,45 @@ class FilterNavigator(Navigator):
 
     def update(self, truth: State) -> NavEstimate:
         """Sense at ``truth.t_s`` and return the estimator's estimate (see the module
-        docstring)."""
+        docstring).
+
+        Parameters
+        ----------
+        truth : State
+            The true state at this tick.
+        """
         m = self.sensors.sense(truth)
         if self.record_measurements:
             self.measurements.append(m)
         return self.estimator.update(m)
 
     def feed_inertial(self, t_s: float, values: list[float]) -> None:
+        """Pass one FDM step's inertial truth to the IMU.
+
+        Parameters
+        ----------
+        t_s : float
+            Time at the end of the step [s].
+        values : list of float
+            Body rates [rad/s] ×3 and specific force [m/s²] ×3, body FRD.
+        """
         self.sensors.feed_inertial(t_s, values)
 
     def add_vision_fix(self, t_s: float, body_position_m, body_ypr_rad, covariance_6x6) -> bool:
-        """Fuse one vision pose fix (:meth:`EkfNavigator.add_vision_fix`)."""
+        """Fuse one vision pose fix (:meth:`EkfNavigator.add_vision_fix`, which says when it
+        is refused).
+
+        Parameters
+        ----------
+        t_s : float
+            Time of validity of the fix [s].
+        body_position_m : array (3,)
+            Body reference point, runway frame [m].
+        body_ypr_rad : array (3,)
+            Yaw, pitch, roll relative to the runway [rad].
+        covariance_6x6 : array (6, 6)
+            Of (X, Y, Z, yaw, pitch, roll) [m², m·rad, rad²].
+        """
         if self.record_measurements:
             self.measurements.append(VisionFix(t_s, body_position_m, body_ypr_rad,
                                                covariance_6x6))
@@ -120,12 +148,28 @@ class FilterNavigator(Navigator):
 
     def predicted_body_pose(self, t_s: float | None = None, covariance: bool = True
                             ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
-        """Predicted body pose and covariance (:meth:`EkfNavigator.predicted_body_pose`)."""
+        """Predicted body pose and covariance (:meth:`EkfNavigator.predicted_body_pose`).
+
+        Parameters
+        ----------
+        t_s : float, optional
+            Time to predict for [s]; default: the filter's time.
+        covariance : bool
+            Also propagate the pose covariance.
+        """
         return self.estimator.predicted_body_pose(t_s, covariance)
 
     def predict_measurement(self, kind: str, lag_s: float = 0.0
                             ) -> tuple[FloatArray, FloatArray]:
-        """Predicted measurement and Jacobian (:meth:`EkfNavigator.predict_measurement`)."""
+        """Predicted measurement and Jacobian (:meth:`EkfNavigator.predict_measurement`).
+
+        Parameters
+        ----------
+        kind : str
+            ``gps position``, ``gps velocity``, ``baro``, ``compass`` or ``vision``.
+        lag_s : float
+            Vision: age of the fix [s].
+        """
         return self.estimator.predict_measurement(kind, lag_s)
 
     def protection_levels(self) -> tuple[float, float]:
@@ -169,7 +213,16 @@ class FilterNavigator(Navigator):
 
 
 class GpsInsNavigator(FilterNavigator):
-    """GPS + IMU + barometer + compass (vision fixes are not used)."""
+    """GPS + IMU + barometer + compass (vision fixes are not used).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The navigation stream.
+    **options
+        As :class:`FilterNavigator` (``faults``, ``config``, ``record_measurements``, any
+        :class:`NavConfig` field).
+    """
 
     name = "gps-ins"
 
@@ -178,7 +231,16 @@ class GpsInsNavigator(FilterNavigator):
 
 
 class VisionInsNavigator(FilterNavigator):
-    """GPS-denied: IMU + barometer + compass + vision fixes."""
+    """GPS-denied: IMU + barometer + compass + vision fixes.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The navigation stream.
+    **options
+        As :class:`FilterNavigator` (``faults``, ``config``, ``record_measurements``, any
+        :class:`NavConfig` field).
+    """
 
     name = "vision-ins"
 
@@ -187,7 +249,16 @@ class VisionInsNavigator(FilterNavigator):
 
 
 class VisionGpsInsNavigator(FilterNavigator):
-    """All sources: GPS + IMU + barometer + compass + vision fixes."""
+    """All sources: GPS + IMU + barometer + compass + vision fixes.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The navigation stream.
+    **options
+        As :class:`FilterNavigator` (``faults``, ``config``, ``record_measurements``, any
+        :class:`NavConfig` field).
+    """
 
     name = "vision-gps-ins"
 

@@ -81,15 +81,28 @@ class SensorSuite:
         self._next_gps = self._next_baro = self._next_mag = -math.inf
 
     def feed_inertial(self, t_s: float, values: list[float]) -> None:
-        """The inertial truth at the end of one FDM step at ``t_s`` [s]: body rates [rad/s]
-        ×3 and specific force [m/s²] ×3, body FRD; the next tick's IMU readings are made from
-        these samples. Samples before the first tick are dropped."""
+        """Take the inertial truth at the end of one FDM step; the next tick's IMU readings
+        are made from these samples. Samples before the first tick are dropped.
+
+        Parameters
+        ----------
+        t_s : float
+            Time at the end of the step [s].
+        values : list of float
+            Body rates [rad/s] ×3 and specific force [m/s²] ×3, body FRD.
+        """
         if self._t is not None:
             self._inertial.append((t_s, values))
 
     def sense(self, truth: State) -> Measurements:
         """The measurements at ``truth.t_s``: nothing but the time for an earlier time than
-        the last tick's, only air data and radio altimeter for the same time again."""
+        the last tick's, only air data and radio altimeter for the same time again.
+
+        Parameters
+        ----------
+        truth : State
+            The true state at this tick (SI, runway frame).
+        """
         t = truth.t_s
         alignment = None
         imu: tuple[ImuReading, ...] = ()
