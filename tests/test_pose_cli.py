@@ -29,6 +29,7 @@ def test_bad_input_exits_2_with_one_line(tmp_path):
     runner = CliRunner()
     for args in (["study", "--layout", "no-such-layout", "--out", str(tmp_path)],
                  ["study", "--noise-px", "-1", "--out", str(tmp_path)],
+                 ["study", "--aircraft", "no-such-aircraft", "--out", str(tmp_path)],
                  ["study"]):
         res = runner.invoke(cli, args)
         assert res.exit_code == 2, res.output
