@@ -4,20 +4,28 @@ The aircraft's body reference point flies a glide path of angle γ toward the ai
 (X = ``aim_x_m``) at ``touchdown_height_m`` above the runway; at horizontal distance d before
 the aim point it is at X = aim − d, Y = touchdown height + d tan γ, Z = lateral offset. The
 camera pose comes from :func:`autoland.frames.camera_pose_from_body` with the airframe's
-camera mount.
+camera mount (its profile's ``[camera_mount]``; :func:`default_mount` is the default airframe's).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
 from autoland.frames import CameraMount, CameraPose, camera_pose_from_body
 
-# Until the airframe profiles (aircraft/) carry a mount: a nose camera 1 m ahead of the body
-# reference point, looking 4° below the body axis.
-DEFAULT_MOUNT = CameraMount(position_body_m=(1.0, 0.0, 0.0), pitch_rad=float(np.radians(-4.0)))
+#: The airframe whose camera mount the sensor studies use when they are not given one.
+DEFAULT_AIRCRAFT = "autoland-uav"
+
+
+@lru_cache(maxsize=1)
+def default_mount() -> CameraMount:
+    """The camera mount of the :data:`DEFAULT_AIRCRAFT` profile."""
+    from autoland.flight.profile import load_profile  # (the profile is the one source)
+
+    return load_profile(DEFAULT_AIRCRAFT).mount
 
 
 @dataclass(frozen=True)
@@ -35,26 +43,42 @@ class GlidePath:
     touchdown_height_m : float
         Height of the body reference point at the aim point [m].
     mount : CameraMount
-        Camera mounting on the airframe.
+        Camera mounting on the airframe (default: :func:`default_mount`).
     """
 
     glide_deg: float = 3.0
     aim_x_m: float = 60.0
     pitch_deg: float = 1.0
     touchdown_height_m: float = 1.0
-    mount: CameraMount = field(default=DEFAULT_MOUNT)
+    mount: CameraMount = field(default_factory=default_mount)
 
     def __post_init__(self) -> None:
         if not 0.0 < self.glide_deg < 45.0:
             raise ValueError("glide_deg must be in (0, 45)")
 
     def height_m(self, distance_m: float) -> float:
-        """Glide-path height at a distance before the aim point (touchdown height past it) [m]."""
+        """Glide-path height at a distance before the aim point (touchdown height past it) [m].
+
+        Parameters
+        ----------
+        distance_m : float
+            Horizontal distance before the aim point [m].
+        """
         return self.touchdown_height_m + max(distance_m, 0.0) * np.tan(np.radians(self.glide_deg))
 
     def body_position(self, distance_m: float, height_m: float | None = None,
                       lateral_m: float = 0.0) -> np.ndarray:
-        """Body reference point, runway frame [m]."""
+        """Body reference point, runway frame [m].
+
+        Parameters
+        ----------
+        distance_m : float
+            Horizontal distance before the aim point [m].
+        height_m : float, optional
+            Height instead of the glide-path height [m].
+        lateral_m : float
+            Offset from the centreline toward +Z [m].
+        """
         h = self.height_m(distance_m) if height_m is None else float(height_m)
         return np.array([self.aim_x_m - distance_m, h, lateral_m])
 
