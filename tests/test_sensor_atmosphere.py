@@ -1,4 +1,7 @@
-"""Atmospheric optics at 1.55 µm against the published models' figures (REFERENCE.md)."""
+"""Atmospheric optics at 1.55 µm against the published models' figures.
+
+Figures and publications: docs/references.md, "Atmosphere at 1.55 µm".
+"""
 
 import numpy as np
 import pytest
@@ -13,7 +16,7 @@ from autoland.sensor.atmosphere import (
 )
 from autoland.sensor.illumination import Illumination, horizontal_irradiance
 
-# REFERENCE.md, "Atmosphere at 1.55 µm": dB/km at 1550 nm for V = 0.2/0.5/1/2/5/10 km.
+# docs/references.md, "Atmosphere at 1.55 µm": dB/km at 1550 nm for V = 0.2/0.5/1/2/5/10 km.
 TABLE = {
     "kim": [85.0, 34.0, 10.1, 4.29, 1.04, 0.44],
     "kruse": [59.6, 21.0, 9.3, 3.96, 1.21, 0.44],
@@ -38,7 +41,8 @@ def test_models_differ_near_one_km_and_report_names_the_model():
 
 
 def test_mor_definition_uses_three_over_mor_at_550nm():
-    # With the WMO 5 % threshold σ(550 nm) = ln(20)/MOR ≈ 3.0/MOR (REFERENCE.md).
+    # With the WMO 5 % threshold σ(550 nm) = ln(20)/MOR ≈ 3.0/MOR (docs/references.md, same
+    # section).
     mor = 2000.0
     sigma550 = fog_extinction(mor, 550e-9, "kim", "mor")
     assert float(sigma550) == pytest.approx(np.log(20.0) / mor, rel=1e-12)

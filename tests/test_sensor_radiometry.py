@@ -48,7 +48,8 @@ def measured_flux(pm, pose, frames=20, half=7):
 
 
 def test_photon_energy_at_1550nm():
-    assert photon_energy_j(1550e-9) == pytest.approx(1.2816e-19, rel=1e-4)  # REFERENCE.md
+    # docs/references.md, "Sources and filters" (hc/λ from the CODATA constants).
+    assert photon_energy_j(1550e-9) == pytest.approx(1.2816e-19, rel=1e-4)
 
 
 @pytest.mark.parametrize("pattern,props", [("lambertian", {}),
@@ -76,7 +77,7 @@ def test_narrow_filter_passes_laser_not_led():
     laser = Emitter("L", np.zeros(3), source="laser-diode", spectral_width_m=3e-9)
     led = Emitter("E", np.zeros(3), source="led", spectral_width_m=100e-9)
     assert laser.band_fraction(CAM) == pytest.approx(CAM.filter_peak_transmission, rel=0.01)
-    # REFERENCE.md: a 100 nm LED loses ~90 % in a ~10 nm filter.
+    # docs/references.md, "Sources and filters": a 100 nm LED loses ~90 % in a ~10 nm filter.
     assert 0.05 < float(led.band_fraction(CAM)) < 0.15
     # The passband blue-shifts off axis: the laser is cut at large angles of incidence.
     assert float(laser.band_fraction(CAM, np.radians(20))) < 0.5 * float(laser.band_fraction(CAM))

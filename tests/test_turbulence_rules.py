@@ -1,7 +1,8 @@
 """MIL intensity/length rules, wind, shear, discrete gust, presets and the turbulence CLI.
 
 Expected numbers are worked by hand from the formulas of MIL-F-8785C as quoted in
-REFERENCE.md (the working is in the comments), not taken from the code.
+docs/references.md, "MIL turbulence intensities and scale lengths" (the working is in the
+comments), not taken from the code.
 """
 
 from __future__ import annotations

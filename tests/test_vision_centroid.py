@@ -1,4 +1,7 @@
-"""Sub-pixel centroids: bias against REFERENCE.md, random error against the Cramér–Rao bound."""
+"""Sub-pixel centroids: bias and random error against published figures and the Cramér–Rao bound.
+
+Published figures: docs/references.md, "Centroiding point sources".
+"""
 
 import dataclasses
 
@@ -46,15 +49,17 @@ def worst_bias(method, sigma, half):
 
 
 def test_centre_of_gravity_bias_as_in_reference():
-    # REFERENCE.md: 5×5 window, σ 0.25 px → 0.09 px; σ 0.5 → 0.002; 3×3 window biased
-    # 0.12–0.37 px for σ ≥ 0.7. Tolerances ±15 % of the quoted figure (the sheet rounds).
+    # docs/references.md, "Centroiding point sources": 5×5 window, σ 0.25 px → 0.09 px;
+    # σ 0.5 → 0.002; 3×3 window biased 0.12–0.37 px for σ ≥ 0.7.
+    # Tolerances ±15 % of the quoted figure (the sheet rounds).
     assert worst_bias("cog", 0.25, 2) == pytest.approx(0.09, rel=0.15)
     assert worst_bias("cog", 0.5, 2) < 0.004
     assert 0.10 < worst_bias("cog", 1.0, 1) < 0.37
 
 
 def test_log_parabola_and_fit_bias():
-    # REFERENCE.md: 3-point log-parabola ≤ 0.001 px biased for σ ≥ 0.7 (we allow 0.002).
+    # docs/references.md (same section): 3-point log-parabola ≤ 0.001 px biased for σ ≥ 0.7
+    # (we allow 0.002).
     assert worst_bias("parabola", 0.8, 3) < 0.002
     # The pixel-integrated fit has the model of the data: no bias even when undersampled.
     for s in (0.25, 0.6, 1.2):
@@ -139,7 +144,8 @@ def test_detector_error_over_snr_within_stated_factor_of_theory(snr):
     rms = np.sqrt(np.mean(np.square(err)))  # over both axes
     ratio = rms / np.sqrt(np.mean(np.square(bound)))
     assert 0.8 < ratio < 1.6, ratio
-    # REFERENCE.md's rule of thumb √2 σ_psf / SNR for the radial error, within a factor 2.
+    # The rule of thumb of docs/references.md ("Centroiding point sources"), √2 σ_psf / SNR
+    # for the radial error, within a factor 2.
     radial = np.sqrt(np.mean(np.sum(np.square(err), axis=1)))
     assert 0.5 < radial / (np.sqrt(2) * cam.psf_sigma_px / snr) < 2.0
 

@@ -29,8 +29,8 @@ Path radiance (air light, Koschmieder): a path of length R seen against a source
 has apparent radiance L₀ T + L_∞ (1 − T), T = exp(−σ R). L_∞, the radiance of an infinitely
 thick scattering layer, is taken as E_h / π (a white Lambertian diffuser under the horizontal
 irradiance E_h): the radiance of a uniform overcast sky that produces E_h, single-scattering
-albedo 1 (water droplets absorb ~1 % at 1.55 µm). Figures in ``REFERENCE.md`` ("Atmosphere
-at 1.55 µm").
+albedo 1 (water droplets absorb ~1 % at 1.55 µm). Figures and publications in
+``docs/references.md`` ("Atmosphere at 1.55 µm").
 """
 
 from __future__ import annotations

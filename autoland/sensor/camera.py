@@ -11,7 +11,7 @@ The point-spread function is a circular Gaussian of standard deviation
 Airy core), integrated exactly over each pixel's square (products of error-function
 differences), never sampled at pixel centres. The swir-640 preset defocuses deliberately to
 σ ≈ 0.6 px: a diffraction-limited f/1.4 spot (σ ≈ 0.06 px) would be badly undersampled by
-15 µm pixels, and centroiding wants σ ≈ 0.5–1 px (REFERENCE.md, "Centroiding point sources").
+15 µm pixels, and centroiding wants σ ≈ 0.5–1 px (docs/references.md, "Centroiding point sources").
 """
 
 from __future__ import annotations
@@ -360,7 +360,7 @@ class Camera:
 
 SWIR_640 = Camera(
     notes=(
-        "Representative 640x512, 15 um InGaAs camera (ranges in REFERENCE.md 'SWIR camera'): "
+        "Representative 640x512, 15 um InGaAs camera (ranges in docs/references.md 'SWIR camera'): "
         "QE 0.8 at 1550 nm (70-85 %), read noise 50 e- (30-150, high gain), dark current "
         "5e3 e-/s at 20 C for a TEC-stabilised sensor (10 to >1e4 e-/s; doubling every 7-9 C), "
         "full well 60 ke- high gain (25-85 ke-), 14-bit ADC (12-14), 60 Hz (30-300). Lens "

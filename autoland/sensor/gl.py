@@ -49,7 +49,8 @@ class RunwayScene:
     ridge_x_m, ridge_height_m, ridge_width_m : float
         A ridge across the approach far beyond the runway end [m].
     grass, asphalt, paint, roof : float
-        Reflectances [-] (REFERENCE.md: grass 0.2–0.3, asphalt 0.1–0.2; white paint ~0.6).
+        Reflectances [-] (docs/references.md, "Illumination and reflectance at 1.55 µm":
+        grass 0.2–0.3, asphalt 0.1–0.2; white paint ~0.6).
     """
 
     runway_length_m: float = 600.0

@@ -9,18 +9,19 @@ in-band radiance L Δλ [W m⁻² sr⁻¹].
 Model (sun above the horizon): direct-normal irradiance E_dn = E₀ exp(−τ₀ m(h)) with the
 Kasten–Young air mass m(h), E₀ = 0.29 W m⁻² nm⁻¹ (extraterrestrial, near 1550 nm) and a
 vertical optical depth τ₀ = 0.10 in the 1.55 µm window, so that E_dn(AM1.5) = 0.25 W m⁻² nm⁻¹,
-consistent with ASTM G173 (global tilt ≈ 0.27 W m⁻² nm⁻¹ near 1550 nm, REFERENCE.md). The
-horizontal irradiance adds 10 % diffuse sky: E_h = 1.1 E_dn sin h. Fog is taken to scatter
-this light without absorbing it (the total reaching the ground is unchanged), an upper bound
-on the background that the power law must overcome.
+consistent with ASTM G173 (global tilt ≈ 0.27 W m⁻² nm⁻¹ near 1550 nm; docs/references.md,
+"Illumination and reflectance at 1.55 µm"). The horizontal irradiance adds 10 % diffuse sky:
+E_h = 1.1 E_dn sin h. Fog is taken to scatter this light without absorbing it (the total
+reaching the ground is unchanged), an upper bound on the background that the power law must
+overcome.
 
 Twilight (sun below the horizon, down to −18°): E_h = E_sunset 10^(h / 3°) with
 E_sunset = 2e-3 W m⁻² nm⁻¹ (≈ 1 % of daylight, the ratio of sunset to daylight illuminance),
 falling a decade per 3° of solar depression (civil-twilight illuminance). Night: OH airglow,
 E_h = 2e-7 W m⁻² nm⁻¹ (an order-of-magnitude figure: SWIR nightglow ~1e-4 W m⁻² over
-1–1.8 µm), orders of magnitude below sunlit ground (REFERENCE.md).
+1–1.8 µm), orders of magnitude below sunlit ground (docs/references.md, same section).
 
-Reflectance at 1.55 µm (REFERENCE.md): concrete 0.3–0.4, asphalt 0.1–0.2, grass 0.2–0.3,
+Reflectance at 1.55 µm (same section): concrete 0.3–0.4, asphalt 0.1–0.2, grass 0.2–0.3,
 water < 0.02, snow low (ice absorbs).
 """
 

@@ -18,9 +18,10 @@ signal solves S² = k² (S + N):
 (the largest over the beacons in view). The power is then clipped to [``min_power_w``,
 min(``max_power_w``, P_eye)], with P_eye the power at which the beam's peak radiant intensity
 reaches ``eye_safe_intensity_w_sr``. The 10 W/sr default is the guide figure for a diverging
-1.4–4 µm source to stay IEC 60825-1 class 1 in REFERENCE.md ("verify against the standard
-before relying on it"): it is a placeholder for a proper accessible-emission-limit analysis,
-not a safety qualification. ``fixed`` power is the alternative to compare.
+1.4–4 µm source to stay IEC 60825-1 class 1 in docs/references.md, "Eye safety" ("verify
+against the standard before relying on it"): it is a placeholder for a proper
+accessible-emission-limit analysis, not a safety qualification. ``fixed`` power is the
+alternative to compare.
 """
 
 from __future__ import annotations

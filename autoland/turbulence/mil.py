@@ -3,7 +3,8 @@
 Heights are above ground level; the standards give the rules in feet, so heights are converted
 to feet inside and results are returned in SI (σ [m/s], L [m]) on the (u, v, w) axes.
 
-Low altitude (h < 1000 ft; MIL-F-8785C §3.7.2.1 / Figs. 10–11 as summarised in REFERENCE.md):
+Low altitude (h < 1000 ft; MIL-F-8785C §3.7.2.1 / Figs. 10–11 as quoted in docs/references.md,
+"MIL turbulence intensities and scale lengths"):
 
 - L_w = h, L_u = L_v = h / (0.177 + 0.000823 h)^1.2  [ft]
 - σ_w = 0.1 W20, σ_u = σ_v = σ_w / (0.177 + 0.000823 h)^0.4

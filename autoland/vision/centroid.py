@@ -7,7 +7,7 @@ Three estimators work on background-subtracted pixel windows (pixel (i, j) cover
     Intensity-weighted mean (centre of gravity). Unbiased for a window much wider than the
     PSF; a window of only ±1 px is biased by 0.1–0.4 px when σ_psf ≥ 0.7 px, and any
     window is biased when the PSF is undersampled (σ_psf ≲ 0.3 px) because the pixel grid
-    quantises it (REFERENCE.md, "Centroiding point sources"). The default window is
+    quantises it (docs/references.md, "Centroiding point sources"). The default window is
     ±⌈3σ⌉ px.
 ``parabola``
     Three-point log-parabola per axis through the peak pixel and its neighbours (the
