@@ -15,8 +15,12 @@ def test_runway_axes_right_handed_and_match_ned():
     np.testing.assert_allclose(c @ [-1, 0, 0], [0, 0, 1], atol=1e-12)  # south -> Z (right)
     np.testing.assert_allclose(c @ [0, 0, -1], [0, 1, 0], atol=1e-12)  # up -> Y
     assert np.isclose(np.linalg.det(c), 1.0)
-    x, y, z = np.eye(3)
-    np.testing.assert_allclose(np.cross(x, y), z)
+    # The rows of c are the runway axes in NED: X × Y = Z for a right-handed frame, at any
+    # heading (here 30°: X = (cos 30°, sin 30°, 0), Z 90° to its right, Y up).
+    c = frames.runway_from_ned(30 * DEG)
+    np.testing.assert_allclose(np.cross(c[0], c[1]), c[2], atol=1e-12)
+    np.testing.assert_allclose(c[0], [np.cos(30 * DEG), np.sin(30 * DEG), 0], atol=1e-12)
+    np.testing.assert_allclose(c[2], [-np.sin(30 * DEG), np.cos(30 * DEG), 0], atol=1e-12)
 
 
 def test_euler_round_trip_and_sign_semantics():

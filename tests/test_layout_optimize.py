@@ -4,6 +4,7 @@ shipped optimised layout against the paper's three beacons.
 Each test seeds its own search (SearchBudget.seed). Tolerances say where they come from.
 """
 
+import math
 import re
 from pathlib import Path
 
@@ -93,14 +94,30 @@ def test_objective_penalises_blind_and_merging_layouts():
         Objective(quantities=("dy", "roll"))
 
 
-def _header_factor(path, family, design_v):
-    """The improvement a layout file's header states, and the one measured now on ``family``
-    at visibility ``design_v``: (stated, measured, the layout's evaluation)."""
-    stated = float(re.search(r"improvement ([0-9.]+)x", path.read_text()).group(1))
+def _half_unit_4g(text: str) -> float:
+    """Half a unit in the last digit of a number printed with ``{:.4g}`` [same unit]."""
+    return 0.5 * 10.0 ** (math.floor(math.log10(abs(float(text)))) - 3)
+
+
+def _measured_against_header(path, family, design_v):
+    """Evaluate a shipped layout and paper-3 on ``family`` at visibility ``design_v`` and
+    check the objectives the file's header records, to their printed precision.
+
+    The header is the record of what the layout was designed to achieve; the computation is
+    deterministic (noise-free CRLB), so the only admissible difference is the rounding of the
+    4-significant-digit print. A model change that moves either value makes this fail: the
+    layout is then due for re-optimising (command in its header). Returns (measured factor,
+    the layout's evaluation).
+    """
+    m = re.search(r"Initial layout paper-3: ([0-9.]+) m; this layout: ([0-9.]+) m",
+                  path.read_text())
     obj = Objective()
     ev_opt = evaluate(load_constellation(path), approach=family, atmosphere=design_v)
     ev_paper = evaluate("paper-3", approach=family, atmosphere=design_v)
-    return stated, obj(ev_paper) / obj(ev_opt), ev_opt
+    for printed, measured in ((m.group(1), obj(ev_paper)), (m.group(2), obj(ev_opt))):
+        assert abs(measured - float(printed)) <= _half_unit_4g(printed) * (1 + 1e-9), \
+            (path.name, printed, measured)
+    return obj(ev_paper) / obj(ev_opt), ev_opt
 
 
 @pytest.mark.skipif(not (ROOT / "beacons" / "optimised-3.toml").is_file(),
@@ -110,11 +127,9 @@ def test_shipped_optimised_layout_beats_paper_3_by_the_documented_factor():
     the improvement stated in its header (measured when it was written) holds."""
     path = ROOT / "beacons" / "optimised-3.toml"
     design_v = float(re.search(r"V=([0-9.]+) m", path.read_text()).group(1))
-    stated, factor, ev_opt = _header_factor(path, design_family(), design_v)
-    # The computation is deterministic: with the camera mount and the photomatrix of the day
-    # it was written the factor is the stated one to its printed precision. 10 % leaves room
-    # for later refinements of those models; beyond that the layout is due for re-optimising.
-    assert factor == pytest.approx(stated, rel=0.10)
+    factor, ev_opt = _measured_against_header(path, design_family(), design_v)
+    # Its purpose, independent of the header: a clearly lower worst-case bound than paper-3
+    # (floor 1.5x; docs/layout.md reports 1.8x).
     assert factor > 1.5
     assert not any(ev_opt.flags().values())
     # The layout stays usable: on the full 48-pose family too, and it is better at every gate
@@ -190,9 +205,9 @@ def test_gust_corridor_layout_beats_paper_3_on_its_design_family():
                           re.search(r"--corridor ([0-9.,]+)", header).group(1).split(",")))
     assert corridor.pitch_deg > 0 and corridor.roll_deg > 0
     family = design_family(start_m=start, corridor=corridor)
-    stated, factor, ev_gust = _header_factor(GUST, family, design_v)
-    # Deterministic, as for optimised-3: 10 % leaves room for later model refinements.
-    assert factor == pytest.approx(stated, rel=0.10)
+    factor, ev_gust = _measured_against_header(GUST, family, design_v)
+    # Its purpose, independent of the header: a lower worst-case bound than paper-3 on its
+    # design family (floor 1.2x; docs/layout.md reports 2.42x).
     assert factor > 1.2
     assert not any(ev_gust.flags().values())
     assert acquisition_failures(ev_gust, camera_preset("swir-640")) == 0.0

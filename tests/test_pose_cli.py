@@ -1,5 +1,6 @@
 """`autoland pose study` through click's test runner, on a tiny sweep."""
 
+import pytest
 from click.testing import CliRunner
 
 from autoland.pose.cli import cli
@@ -25,17 +26,21 @@ def test_study_other_layout(tmp_path):
     assert "runway-4" in (tmp_path / "pose_study.txt").read_text()
 
 
-def test_bad_input_exits_2_with_one_line(tmp_path):
-    runner = CliRunner()
-    for args in (["study", "--layout", "no-such-layout", "--out", str(tmp_path)],
-                 ["study", "--noise-px", "-1", "--out", str(tmp_path)],
-                 ["study"]):
-        res = runner.invoke(cli, args)
-        assert res.exit_code == 2, res.output
-        assert "Traceback" not in res.output
-        assert res.exception is None or isinstance(res.exception, SystemExit)
+def test_bad_input_exits_2_with_one_line(tmp_path, capsys):
+    # Through the installed entry point (autoland.cli.main), which owns the one-line format.
+    from autoland.cli import main
+
     bad = tmp_path / "two.toml"
     bad.write_text('[[beacon]]\nid = "A"\nposition_m = [0, 0, 0]\n'
                    '[[beacon]]\nid = "B"\nposition_m = [1, 0, 0]\n')
-    res = runner.invoke(cli, ["study", "--layout", str(bad), "--out", str(tmp_path / "o")])
-    assert res.exit_code == 2 and "3 or more" in res.output
+    for args, where in (
+            (["study", "--layout", "no-such-layout", "--out", str(tmp_path)], "no-such-layout"),
+            (["study", "--noise-px", "-1", "--out", str(tmp_path)], "--noise-px"),
+            (["study"], "--out"),
+            (["study", "--layout", str(bad), "--out", str(tmp_path / "o")], "3 or more")):
+        with pytest.raises(SystemExit) as exc:
+            main(["pose", *args])
+        assert exc.value.code == 2, args
+        err = capsys.readouterr().err
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and where in lines[0] and "Traceback" not in err, err

@@ -82,11 +82,39 @@ def test_pdf_renders_to_pages(report, tmp_path):
     assert max(p.stat().st_size for p in pages) > 5000
 
 
+def _coverage(n: int, p: np.ndarray, confidence: float) -> np.ndarray:
+    """Exact Wilson-interval coverage at n for each p: Σ_k Binom(k; n, p) [lo_k ≤ p ≤ hi_k]."""
+    k = np.arange(n + 1)
+    iv = np.array([wilson_interval(int(j), n, confidence) for j in k])
+    p = np.atleast_1d(p)[:, None]
+    return np.sum(stats.binom.pmf(k, n, p) * ((iv[:, 0] <= p) & (p <= iv[:, 1])), axis=1)
+
+
 def test_wilson_interval_against_exact_binomial_coverage():
+    # Hand value: 50/100 at 95 %, z = 1.95996: centre 0.5, half 0.0962.
     lo, hi = wilson_interval(50, 100)
     assert lo == pytest.approx(0.4038, abs=1e-3) and hi == pytest.approx(0.5962, abs=1e-3)
     assert wilson_interval(10, 10)[1] == pytest.approx(1.0)
     assert wilson_interval(0, 10)[0] == pytest.approx(0.0, abs=1e-12)
+    # Coverage, exactly from the binomial law. Brown, Cai & DasGupta (2001; docs/references.md,
+    # "Statistics") show the Wilson interval's coverage averaged over p is within about a
+    # percent of nominal from n ≈ 20, and that the coverage oscillates in p with dips of
+    # several percent at small n (at n = 20 to ~0.92 at 95 %, ~0.84 at 90 %): the test takes
+    # mean coverage over p ∈ [0.05, 0.95] within 0.01 of nominal and the least coverage there
+    # above nominal − 0.07. A z of the wrong confidence (90 % for 95 %) fails the mean.
+    ps = np.linspace(0.05, 0.95, 181)
+    for confidence in (0.95, 0.90):
+        for n in (20, 100, 381):
+            cov = _coverage(n, ps, confidence)
+            assert abs(cov.mean() - confidence) < 0.01, (n, confidence, cov.mean())
+            assert cov.min() > confidence - 0.07, (n, confidence, cov.min())
+    # The closed form against simulation at one point: 20000 binomial draws give a coverage
+    # with sd √(c(1 − c)/20000) ≈ 0.0016; 4 sd margin.
+    rng = np.random.default_rng(5)
+    k = rng.binomial(100, 0.3, size=20000)
+    iv = np.array([wilson_interval(int(j), 100) for j in range(101)])[k]
+    simulated = np.mean((iv[:, 0] <= 0.3) & (0.3 <= iv[:, 1]))
+    assert simulated == pytest.approx(_coverage(100, 0.3, 0.95)[0], abs=0.0065)
 
 
 def test_ellipse_holds_its_probability():

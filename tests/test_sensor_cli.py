@@ -59,25 +59,30 @@ def test_frame_zero_visibility_is_a_result_not_an_error(run):
     assert not any(b["detected"] for b in out["beacons"])
 
 
-@pytest.mark.parametrize("args", [
-    ["frame", "--range", "-1"],
-    ["frame", "--range", "100", "--power", "lots"],
-    ["frame", "--range", "100", "--power", "-2"],
-    ["frame", "--range", "100", "--height", "10", "--glide-deg", "3"],
-    ["frame", "--range", "100", "--glide-deg", "60"],
-    ["frame", "--range", "100", "--visibility", "-5"],
-    ["frame", "--range", "100", "--constellation", "nope"],
-    ["frame", "--range", "100", "--illumination", "noon"],
-    ["frame"],
-    ["range", "--sweep", "10:5:3"],
-    ["range", "--sweep", "abc"],
-    ["range", "--visibility", "1000", "--sweep", "100:1000:3"],
+@pytest.mark.parametrize("args, where", [
+    (["frame", "--range", "-1"], "--range"),
+    (["frame", "--range", "100", "--power", "lots"], "--power"),
+    (["frame", "--range", "100", "--power", "-2"], "--power"),
+    (["frame", "--range", "100", "--height", "10", "--glide-deg", "3"], "not both"),
+    (["frame", "--range", "100", "--glide-deg", "60"], "--glide-deg"),
+    (["frame", "--range", "100", "--visibility", "-5"], "--visibility"),
+    (["frame", "--range", "100", "--constellation", "nope"], "nope"),
+    (["frame", "--range", "100", "--illumination", "noon"], "--illumination"),
+    (["frame"], "--range"),
+    (["range", "--sweep", "10:5:3"], "--sweep"),
+    (["range", "--sweep", "abc"], "--sweep"),
+    (["range", "--visibility", "1000", "--sweep", "100:1000:3"], "not both"),
 ])
-def test_bad_input_exits_2_with_one_line(run, args):
-    res = run(*args)
-    assert res.exit_code == 2, res.output
-    assert "Traceback" not in res.output
-    assert res.exception is None or isinstance(res.exception, SystemExit)
+def test_bad_input_exits_2_with_one_line(capsys, args, where):
+    # Through the installed entry point (autoland.cli.main), which owns the one-line format.
+    from autoland.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["sensor", *args])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and where in lines[0] and "Traceback" not in err, err
 
 
 def test_range_fixed_and_adaptive(run, tmp_path):

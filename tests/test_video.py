@@ -206,7 +206,11 @@ def test_the_runs_own_centroids_are_ringed_when_it_recorded_them():
     )
     with ApproachVideo(run, SCENARIO, panel_width_px=PANEL_PX, visible=False) as v:
         f = v.render_frame(0.3)  # camera frames every 0.04 s: the latest is frame 7 (0.28 s)
-        expected = v._to_panel(base + np.array([7.0, 0.0]))
+    # The 640×512 sensor shown on a PANEL_PX × 128 panel: both grids span the same area with
+    # pixel centres at integers, so p = (u + ½) · PANEL_PX/640 − ½ (and 128/512 in v).
+    uv = base + np.array([7.0, 0.0])
+    expected = np.column_stack([(uv[:, 0] + 0.5) * PANEL_PX / 640 - 0.5,
+                                (uv[:, 1] + 0.5) * 128 / 512 - 0.5])
     np.testing.assert_allclose(f.detected_uv_panel, expected, atol=1e-9)
 
 
