@@ -56,6 +56,7 @@ def _assert_same(a, b):
             assert [str(v) for v in x] == [str(v) for v in y], k
 
 
+@pytest.mark.slow
 def test_same_results_with_1_and_2_workers_and_dask(tmp_path):
     campaign = load_campaign(_write(tmp_path))
     one = run_campaign(campaign, tmp_path / "w1", workers=1)
@@ -74,6 +75,7 @@ def test_runs_interleave_cells_and_inputs_depend_on_index_only(tmp_path):
     assert c.inputs(2)["height_offset_m"] != c.inputs(4)["height_offset_m"]
 
 
+@pytest.mark.slow
 def test_failing_run_is_recorded_and_others_complete(tmp_path):
     # Some runs start below the stall speed: the flight model refuses them.
     extra = 'airspeed_m_s = { dist = "choice", values = [33.4, 10.0] }'
@@ -88,6 +90,7 @@ def test_failing_run_is_recorded_and_others_complete(tmp_path):
     assert all(t["status"][i] == "ok" and t["success"][i] for i in fast)
 
 
+@pytest.mark.slow
 def test_resume_after_sigkill_keeps_every_run_exactly_once(tmp_path):
     path = _write(tmp_path, runs=10, name="killme")
     out = tmp_path / "out"
@@ -148,6 +151,7 @@ def test_bad_campaign_files_exit_2_one_line_nothing_written(tmp_path, body, need
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_rerun_reproduces_the_stored_run(tmp_path, capsys):
     c = load_campaign(_write(tmp_path, runs=1, name="again"))
     out = tmp_path / "out"
@@ -175,6 +179,7 @@ def test_shipped_campaigns_are_valid(name):
         assert c.scenario(run).aircraft == "autoland-uav"
 
 
+@pytest.mark.slow
 def test_decimated_series_are_kept_when_asked(tmp_path):
     c = load_campaign(_write(tmp_path, runs=1, name="series"))
     store = run_campaign(c, tmp_path / "out", workers=2, series_hz=2.0)
@@ -188,6 +193,7 @@ def test_decimated_series_are_kept_when_asked(tmp_path):
     assert "series" not in store.read().column_names
 
 
+@pytest.mark.slow
 def test_reading_some_columns_keeps_the_run_key(tmp_path):
     c = load_campaign(_write(tmp_path, runs=1, name="cols"))
     store = run_campaign(c, tmp_path / "out", workers=1)
@@ -204,6 +210,7 @@ def test_reading_a_column_only_some_parts_have(tmp_path):
     assert t == {"run": [0, 1], "b": [None, 5.0]}
 
 
+@pytest.mark.slow
 def test_run_cli_keeps_series_at_the_asked_rate(tmp_path):
     """`autoland run --series-hz` reaches the runner (it once stopped at the CLI)."""
     import pyarrow.parquet as pq

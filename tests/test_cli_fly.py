@@ -42,6 +42,7 @@ def test_unreadable_profile(tmp_path, run_cli):
     assert code == 2 and "broken.toml" in err and "not valid TOML" in err
 
 
+@pytest.mark.slow
 def test_fly_writes_summary_series_and_plot(tmp_path):
     out = tmp_path / "run"
     proc = subprocess.run(

@@ -54,6 +54,7 @@ def test_crosswind_landing_decrabs(aircraft):
     assert "wing-tip" not in s["reason"]
 
 
+@pytest.mark.slow
 def test_same_seed_same_run_with_noisy_navigation():
     a = _fly("autoland-uav", navigator="noisy", seed=7)
     b = _fly("autoland-uav", navigator="noisy", seed=7)

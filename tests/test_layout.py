@@ -71,6 +71,7 @@ def _monte_carlo(ev, index, n, rng, prior=False):
 # --- the bound is what the solver achieves ----------------------------------------------------
 
 
+@pytest.mark.slow
 def test_bound_matches_solver_monte_carlo_along_the_approach():
     """Default layout (paper-3), 2 km visibility by day, photomatrix noise per beacon: the
     Monte Carlo RMS of range, ΔY, ΔZ, roll, pitch, yaw over the approach is the CRLB."""

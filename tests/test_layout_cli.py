@@ -12,6 +12,7 @@ ROOT = Path(__file__).resolve().parents[1]
 FAST = ["--points", "8", "--corridor", "none"]
 
 
+@pytest.mark.slow
 def test_evaluate_writes_summary_table_and_plots(tmp_path):
     out = tmp_path / "eval"
     res = CliRunner().invoke(cli, ["layout", "evaluate", "paper-3", "--visibility", "2000",
@@ -38,6 +39,7 @@ def test_evaluate_relative_path_for_drogue_tags(tmp_path):
     assert summary["frame"] == "drogue" and "contact" in summary["bounds_at_gates"]
 
 
+@pytest.mark.slow
 def test_compare_side_by_side(tmp_path):
     res = CliRunner().invoke(cli, ["layout", "compare", "paper-3", "runway-5",
                                    "--visibility", "3000", *FAST, "--out", str(tmp_path)])

@@ -44,6 +44,7 @@ def test_area_file_loads_and_keeps_off_the_runway(tmp_path):
         load_areas(bad)
 
 
+@pytest.mark.slow
 def test_tiny_search_improves_paper_3_and_writes_a_loadable_layout(tmp_path):
     """A tiny budget (a few hundred evaluations on a 12-pose family): the search starts from
     paper-3 and must already beat it; the written file loads and re-evaluates to the same

@@ -138,6 +138,7 @@ ALL15 = np.arange(15)
 KIN9 = np.arange(9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", FILTERS)
 def test_nees_inside_chi2_bounds(exact_runs, name):
     """15-state NEES (position, velocity, attitude, both IMU biases) and position-only NEES
@@ -151,6 +152,7 @@ def test_nees_inside_chi2_bounds(exact_runs, name):
         assert np.all((avg >= lo) & (avg <= hi)), avg.round(1)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", FILTERS)
 def test_nis_inside_chi2_bounds(exact_runs, name):
     """Average NIS of every kind of update over all runs inside the 99.9 % interval of
@@ -170,6 +172,7 @@ def test_nis_inside_chi2_bounds(exact_runs, name):
         assert lo <= a[:, 0].mean() <= hi, (kind, a[:, 0].mean(), lo, hi)
 
 
+@pytest.mark.slow
 def test_no_false_alarms_without_faults(exact_runs):
     """No GPS exclusion and almost no gated-out updates in 48 fault-free runs: the gates
     pass a consistent measurement with P = 0.9999, so ~3 rejections are expected among the
@@ -184,6 +187,7 @@ def test_no_false_alarms_without_faults(exact_runs):
     assert total > 40000 and rejected <= 20
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name, imu", [("vision-gps-ins", "tactical"), ("gps-ins", "mems")])
 def test_nees_with_scale_factors(name, imu):
     """With the IMUs' scale-factor errors (not estimated; carried as inflated process noise)
@@ -195,6 +199,7 @@ def test_nees_with_scale_factors(name, imu):
 # --- GPS faults ------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_gps_jam_dead_reckons_within_its_covariance():
     """gps-ins jammed from t = 10 s (the tactical IMU, with compass and baro): the horizontal
     error and σ grow (measured RMS 1.9 → 14 m, σ 1.7 → 13 m by t = 60 s; asserted ×3 and ×2),
@@ -252,6 +257,7 @@ def _spoof(direction: str, consistent: bool, seed: int, name: str = "vision-gps-
     return f.nav, worst[0], gps_used_after
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("direction, consistent, limit_s", [
     ("lateral", False, 3.0), ("along", False, 3.0), ("up", False, 3.0), ("lateral", True, 0.5)])
 def test_gps_spoofing_is_detected_and_excluded(direction, consistent, limit_s):
@@ -273,6 +279,7 @@ def test_gps_spoofing_is_detected_and_excluded(direction, consistent, limit_s):
 # --- vision ----------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_vision_ins_converges_to_sub_metre_with_the_real_solver():
     """GPS denied, a 20 m / 10 m (horizontal / vertical) 1-σ initial error; beacons projected
     through the default mount (1.5 m lever arm, 4° down), 0.3 px noise, solved by the pose
@@ -339,6 +346,7 @@ def test_a_first_fix_far_more_precise_than_the_prior_is_iterated():
     assert lo <= np.mean(nees) <= hi, np.mean(nees)
 
 
+@pytest.mark.slow
 def test_beacons_lost_for_two_seconds_coast_and_reacquire():
     """No fixes for 2 s (t = 20–22 s): vision is declared lost after 0.5 s, every position σ
     grows over the gap (the INS coasting: measured ×1.25 along, ×1.5 across), the error at the
@@ -443,6 +451,7 @@ def test_latency_is_compensated():
     assert np.all(np.abs(kf.p - s.position_m) < 4 * sig + 0.05)
 
 
+@pytest.mark.slow
 def test_fixes_from_the_next_tick_are_extrapolated():
     """The loop hands over a fix for the truth it is about to pass to ``update`` (1/60 s
     ahead of the filter). With precise fixes (0.02 px) and a brisk pitch oscillation (±5°,

@@ -125,6 +125,7 @@ def test_gauss_markov_is_stationary_with_exponential_correlation():
     assert abs(rho - math.exp(-1.0)) < 0.03
 
 
+@pytest.mark.slow
 def test_imu_in_run_bias_wanders_like_its_gauss_markov():
     """The IMU's in-run bias over one correlation time: Var(b(τ) − b(0)) = 2σ²(1 − e⁻¹),
     over 2000 IMUs (6 axes each: 12 000 samples, relative scatter of a variance 1.3 % → 7 %)."""

@@ -6,6 +6,7 @@ from click.testing import CliRunner
 from autoland.pose.cli import cli
 
 
+@pytest.mark.slow
 def test_study_writes_table_and_plots(tmp_path):
     out = tmp_path / "study"
     res = CliRunner().invoke(cli, ["study", "--out", str(out), "--per-range", "3",

@@ -2,7 +2,6 @@
 pages with pdftoppm; the statistics behind them match their definitions."""
 
 import math
-import os
 import shutil
 import subprocess
 
@@ -29,12 +28,10 @@ wind_speed_m_s = [0.0, 3.0]
 """
 
 
-def _tool(name):
+def _tool(name, need):
+    """Path of an external program; skipped without it on a bare machine, failed in CI."""
     path = shutil.which(name)
-    if path is None:
-        if os.environ.get("CI"):
-            pytest.fail(f"{name} is not installed (.ci/run installs it)")
-        pytest.skip(f"{name} not installed")
+    need(path is not None, f"{name} is not installed")
     return path
 
 
@@ -47,8 +44,9 @@ def report(tmp_path_factory):
     return write_report([out], out), out
 
 
-def test_html_opens_in_chromium_with_every_figure(report, tmp_path):
-    chromium = _tool("chromium")
+@pytest.mark.slow
+def test_html_opens_in_chromium_with_every_figure(report, tmp_path, need):
+    chromium = _tool("chromium", need)
     paths, out = report
     html = (out / "report.html").read_text()
     n_figures = html.count("<img ")
@@ -70,8 +68,9 @@ def test_html_opens_in_chromium_with_every_figure(report, tmp_path):
     assert f"<title>decoded:{n_figures}</title>" in proc.stdout, proc.stderr[-2000:]
 
 
-def test_pdf_renders_to_pages(report, tmp_path):
-    pdftoppm = _tool("pdftoppm")
+@pytest.mark.slow
+def test_pdf_renders_to_pages(report, tmp_path, need):
+    pdftoppm = _tool("pdftoppm", need)
     _, out = report
     subprocess.run([pdftoppm, "-r", "30", "-png", str(out / "report.pdf"), str(tmp_path / "p")],
                    check=True, timeout=120)
@@ -135,6 +134,7 @@ def test_tail_probability_matches_normal_sf():
     assert math.isnan(tail_probability(np.array([1.0]), 2.0))
 
 
+@pytest.mark.slow
 def test_sweep_report_with_all_runs_landed(tmp_path):
     # A cell where every run lands puts the Wilson bound on the rate itself (rounding could
     # make the error bar negative): the report must still be written.

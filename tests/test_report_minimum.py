@@ -217,6 +217,7 @@ def swept(tmp_path_factory):
     return write_report([out], out), out
 
 
+@pytest.mark.slow
 def test_report_of_a_visibility_sweep_has_the_minimum_section(swept):
     _, out = swept
     html = (out / "report.html").read_text()
@@ -237,10 +238,10 @@ def test_report_of_a_visibility_sweep_has_the_minimum_section(swept):
     assert "slant range from the runway threshold" in section.lower()
 
 
-def test_pdf_of_a_visibility_sweep_carries_the_section(swept):
+@pytest.mark.slow
+def test_pdf_of_a_visibility_sweep_carries_the_section(swept, need):
     pdftotext = shutil.which("pdftotext")
-    if pdftotext is None:
-        pytest.skip("pdftotext not installed")
+    need(pdftotext is not None, "pdftotext is not installed")
     _, out = swept
     text = subprocess.run([pdftotext, str(out / "report.pdf"), "-"], capture_output=True,
                           text=True, check=True, timeout=60).stdout

@@ -19,6 +19,7 @@ def run():
     return _run
 
 
+@pytest.mark.slow
 def test_frame_json(run):
     res = run("frame", "--range", 1500, "--visibility", 5000, "--json")
     assert res.exit_code == 0, res.output
@@ -85,6 +86,7 @@ def test_bad_input_exits_2_with_one_line(capsys, args, where):
     assert len(lines) == 1 and where in lines[0] and "Traceback" not in err, err
 
 
+@pytest.mark.slow
 def test_range_fixed_and_adaptive(run, tmp_path):
     plot = tmp_path / "r.png"
     res = run("range", "--visibility", 5000, "--visibility", 1500, "--json", "--plot", plot)

@@ -50,6 +50,7 @@ def beacon_peak_e(fr):
     return (float(fr.windows.max()) - fr.offset_dn) * fr.gain_e_per_dn
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("illumination,distance_m,start_s,roi", [
     ("night", 600.0, SWIR_640.min_exposure_s, True),  # 20× too short
     ("night", 300.0, SWIR_640.exposure_s, True),      # 250× too long: every beacon saturated

@@ -1,33 +1,38 @@
-"""Rendered (pyrender/EGL) scene path against the analytic path; skipped without pyrender."""
+"""Rendered (pyrender/EGL) scene path against the analytic path.
 
+Without pyrender or a headless OpenGL driver these tests skip on a bare machine and fail in CI
+(tests/conftest.py, ``need``).
+"""
+
+import importlib.util
 import os
 
 import numpy as np
 import pytest
 
-os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
-pytest.importorskip("pyrender")
-
-from autoland.constellation import load_constellation  # noqa: E402
-from autoland.frames import project_points  # noqa: E402
-from autoland.sensor import (  # noqa: E402
+from autoland.constellation import load_constellation
+from autoland.frames import project_points
+from autoland.sensor import (
     SWIR_640,
     AtmosphereOptics,
     GlidePath,
     Illumination,
     Photomatrix,
 )
-from autoland.vision import Detector  # noqa: E402
+from autoland.vision import Detector
 
 
 @pytest.fixture(scope="module")
-def renderer():
+def renderer(need):
+    os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+    need(importlib.util.find_spec("pyrender") is not None,
+         "pyrender is not installed (pip install -e '.[render]')")
     from autoland.sensor.gl import SceneRenderer
 
     try:
         r = SceneRenderer(SWIR_640, load_constellation())
     except Exception as exc:  # no EGL driver on this machine
-        pytest.skip(f"no headless OpenGL: {exc}")
+        need(False, f"no headless OpenGL: {exc}")
     yield r
     r.close()
 
@@ -37,6 +42,7 @@ def photomatrix(visibility=5000.0, seed=0):
                        load_constellation(), np.random.default_rng(seed))
 
 
+@pytest.mark.slow
 def test_gl_camera_matches_the_projection(renderer):
     # The emissive beacon lamps of the visible view sit where frames.project_points puts
     # them (1 px: the lamp is a 0.6 m sphere, rasterised).

@@ -137,6 +137,7 @@ def _gauss_fit_reference(d, u0, v0, sigma, var, valid, init, iterations=8, tol=1
     return (u, v, amp, bg, np.sqrt(np.abs(cov[:, 0, 0])), np.sqrt(np.abs(cov[:, 1, 1]))), ok
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sigma", [0.3, 0.6, 1.2])
 def test_gauss_fit_kernel_matches_the_numpy_reference(sigma):
     # Noisy spots of random phase, flux 300–3e5 e⁻, some with saturated (masked) cores; the
@@ -232,6 +233,7 @@ class NoLocator:
 """
 
 
+@pytest.mark.slow
 def test_kernels_work_where_no_cache_can_be_written(tmp_path):
     # A read-only install with no writable user cache: numba finds no cache locator; the
     # kernels must compile in memory instead of failing at import.

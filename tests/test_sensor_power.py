@@ -79,6 +79,7 @@ def test_power_law_caps_at_eye_safety_and_max_power():
     assert np.all(pm.powers_w == 2.0)
 
 
+@pytest.mark.slow
 def test_adaptive_power_lowers_the_meteorological_minimum():
     def make(v):
         return pm_at(v)

@@ -52,6 +52,7 @@ def test_photon_energy_at_1550nm():
     assert photon_energy_j(1550e-9) == pytest.approx(1.2816e-19, rel=1e-4)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("pattern,props", [("lambertian", {}),
                                            ("gaussian", {"half_angle_deg": 20.0}),
                                            ("gaussian", {"half_angle_deg": 5.0})])

@@ -66,6 +66,7 @@ def test_no_fix_with_a_reason_beyond_acquisition_range():
     assert np.isnan(vp.first_fix_range_m)
 
 
+@pytest.mark.slow
 def test_body_covariance_matches_sampled_transform():
     mount = PROFILE.mount
     rng = np.random.default_rng(0)

@@ -54,6 +54,7 @@ def long_run(request):
     return spec, y, ds, total, turb
 
 
+@pytest.mark.slow
 def test_variance_of_every_component_within_5_percent(long_run):
     spec, y, _, _, turb = long_run
     # Linear components: exact σ² is the constructor's σ (tolerance: see _long_series).
@@ -84,6 +85,7 @@ def test_axes_are_uncorrelated(long_run):
         assert abs(corr[a, b] - predicted) < 0.04, (spec, a, b)
 
 
+@pytest.mark.slow
 def test_autocorrelation_matches_the_scale_length(long_run):
     spec, y, ds, total, turb = long_run
     length = L  # effective length (the 1797 series was built with L/2 and spectra in 2L)
@@ -139,6 +141,7 @@ def _band_ratios(x, fs, v, analytic, omega_lo, omega_hi, nperseg, per_decade=5):
     return np.array(ratios)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("spec", SPECS)
 def test_welch_psd_within_1_db_low_frequencies(spec):
     # 0.1/L ≤ Ω ≤ 10/L at Δs = L/20 = 15 m (V = 60 m/s, Δt = 0.25 s). Sampling departs from
@@ -255,6 +258,7 @@ def test_rate_filters_are_the_gradient_filters_with_the_spec_sign(spec, sign_q, 
     np.testing.assert_allclose(h[:, :3, 3], 0.0, atol=0.0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("spec", SPECS)
 @pytest.mark.parametrize("ds", [1e-3, 0.5, 30.0, 2000.0])
 def test_discretisation_is_exact(spec, ds):
@@ -346,6 +350,7 @@ def test_same_seed_same_numbers_and_seed_forms():
     np.testing.assert_array_equal(DrydenTurbulence(seed=ss).sample(V, DT, 100), s1)
 
 
+@pytest.mark.slow
 def test_reset_replays_and_reseeds():
     rng = np.random.default_rng(42)
     turb = DrydenTurbulence(seed=rng, span_m=SPAN)

@@ -11,6 +11,7 @@ from autoland.flight import ApproachStart, FlightModel, Runway, load_profile
 from autoland.sim import Scenario, TurbulenceSpec, run
 
 
+@pytest.mark.slow
 def test_recorded_gusts_are_the_wind_jsbsim_flies_in():
     sc = Scenario(start=ApproachStart(distance_m=1500.0), turbulence=TurbulenceSpec("paper"),
                   wind_speed_m_s=3.0, wind_from_deg_true=0.0, seed=4)
@@ -100,6 +101,7 @@ def test_rotational_gust_acts_on_the_uav():
     assert abs(roll_rate(0.0)) < 0.005
 
 
+@pytest.mark.slow
 def test_default_uav_lands_under_the_paper_preset():
     outcomes = []
     for seed in range(8):
@@ -115,6 +117,7 @@ def test_default_uav_lands_under_the_paper_preset():
     assert all(ok or reason.startswith("go-around") for ok, reason in outcomes), outcomes
 
 
+@pytest.mark.slow
 def test_fly_cli_with_turbulence(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         main(["fly", "--turbulence", "paper", "--start-distance", "600", "--seed", "3",

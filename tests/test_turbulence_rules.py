@@ -209,6 +209,7 @@ def test_custom_preset_file_and_unknown_name(tmp_path):
 
 
 # ---------------------------------------------------------------------------- CLI
+@pytest.mark.slow
 def test_cli_plot_writes_pngs_and_says_where(tmp_path):
     runner = CliRunner()
     result = runner.invoke(cli, ["plot", "paper", "--airspeed", "60", "--duration", "120",

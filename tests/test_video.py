@@ -214,10 +214,9 @@ def test_the_runs_own_centroids_are_ringed_when_it_recorded_them():
     np.testing.assert_allclose(f.detected_uv_panel, expected, atol=1e-9)
 
 
-def test_visible_panel_matches_the_camera(video):
+def test_visible_panel_matches_the_camera(video, need):
     # The lit view is rendered by the same camera pose: sky above the horizon, ground below.
-    if not video.has_visible:
-        pytest.skip(f"no visible panel here: {video.visible_error}")
+    need(video.has_visible, f"no visible panel here: {video.visible_error}")
     f = video.render_frame(0.3)
     vis = f.visible.astype(float)
     assert vis.shape == (128, PANEL_PX, 3)
@@ -271,6 +270,7 @@ def test_video_path_in_the_out_folder_to_be_created_is_accepted(tmp_path):
         check_video_path(tmp_path / "new" / "a.mp4")
 
 
+@pytest.mark.slow
 def test_fly_video_end_to_end(tmp_path):
     # A short real approach (300 m out, GPS-denied on analytic vision fixes) to a full stop,
     # rendered at 0.5 frame/s with native 640 px panels. In a process of its own: pyrender

@@ -57,6 +57,7 @@ def test_centre_of_gravity_bias_as_in_reference():
     assert 0.10 < worst_bias("cog", 1.0, 1) < 0.37
 
 
+@pytest.mark.slow
 def test_log_parabola_and_fit_bias():
     # docs/references.md (same section): 3-point log-parabola ≤ 0.001 px biased for σ ≥ 0.7
     # (we allow 0.002).

@@ -113,6 +113,7 @@ def test_sun_glint_is_rejected_as_extended():
     assert near and all(b.rejected for b in near)
 
 
+@pytest.mark.slow
 def test_detection_probability_at_the_acquisition_snr():
     # The power law's SNR of 15 must be detectable: the docstring of autoland.sensor.power
     # argues P > 0.97 for the 5σ threshold at the worst phase; 120 full frames, need ≥ 0.95
@@ -138,6 +139,7 @@ def test_detection_probability_at_the_acquisition_snr():
     assert hits / n >= 0.95
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cons", ["paper-3", "runway-5"])
 def test_tracking_identification_right_on_every_frame_with_distractors(cons):
     # Tracking with the navigation prediction (truth + 1 px noise) among bright distractors
@@ -180,6 +182,7 @@ def test_acquisition_with_modulated_beacons_right_on_every_frame():
         assert d.has_fix and correct(d, on), (d_m, d.reason)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cons,min_rate", [("paper-3", 0.8), ("runway-5", 0.9)])
 def test_geometry_only_acquisition_is_never_wrong(cons, min_rate):
     # Without prediction or modulation the constellation geometry over the approach corridor

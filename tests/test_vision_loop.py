@@ -15,6 +15,7 @@ def _fly(navigator="vision-ins", fidelity="analytic", seed=0, **kw):
                         vision=vision, seed=seed, **kw))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fidelity", ["analytic", "pixels"])
 def test_gps_denied_vision_landing(fidelity):
     r = _fly(fidelity=fidelity)
@@ -72,6 +73,7 @@ def _assert_centroids_are_the_beacon_images(r, fidelity):
     np.testing.assert_allclose(err, nav - truth, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_gps_spoof_is_detected_and_excluded():
     faults = {"gps_fault": "spoof", "start": {"height_m": 60.0}, "rate_m_s": 2.0}
     s = _fly(navigator="vision-gps-ins", nav_options={"faults": faults}).summary
@@ -80,6 +82,7 @@ def test_gps_spoof_is_detected_and_excluded():
     assert s["nav_error_at_gate_m"] < 0.5
 
 
+@pytest.mark.slow
 def test_beacons_lost_for_two_seconds_coasts_and_reacquires():
     s = _fly(vision={"obscured_s": ((30.0, 32.0),)}).summary
     assert s["success"], s["reason"]
@@ -91,6 +94,7 @@ def test_beacons_lost_for_two_seconds_coasts_and_reacquires():
     assert lost and back, events
 
 
+@pytest.mark.slow
 def test_camera_latency_fixes_are_fused_at_their_time_of_validity():
     """A fix reaches the navigator `latency_s` after its frame; the navigator fuses it at the
     frame's time (it extrapolates over the lag). With 100 ms of latency -- three times the
@@ -112,6 +116,7 @@ def test_camera_latency_fixes_are_fused_at_their_time_of_validity():
         VisionConfig(latency_s=0.5)
 
 
+@pytest.mark.slow
 def test_no_landing_on_dead_reckoning_without_the_beacons():
     """GPS jammed 1000 m out, 400 m visibility by day: the beacons are not acquired before
     the decision height, and ~25 s of INS + compass dead reckoning leaves the navigator

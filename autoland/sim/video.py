@@ -600,13 +600,6 @@ class ApproachVideo:
             labels = np.min(gap + np.eye(len(detected)) * 1e9) > 5 * ring
         else:
             labels = True
-        for (u, v), name in zip(detected, ids, strict=True):
-            c = (int(round(u)), int(round(v)))
-            cv2.circle(right, c, ring, (60, 220, 60), 1, cv2.LINE_AA)
-            if labels:
-                cv2.putText(right, name, (c[0] + ring + 2, c[1] - ring),
-                            cv2.FONT_HERSHEY_SIMPLEX, self._font_scale * 0.8, (60, 220, 60), 1,
-                            cv2.LINE_AA)
         vc = self.scenario.vision
         power = vc.power if isinstance(vc.power, str) else f"{float(vc.power):g} W"
         swir_lines = [
@@ -618,17 +611,25 @@ class ApproachVideo:
         if self.marks:
             swir_lines.append("o: the run's centroids at its camera frame" if self._run_centroids
                               else "o: detector centroids on this frame (run kept none)")
-        visible = None
+        visible = left = None
         if self.renderer is not None:
             visible = self._visible(pose)
             left = np.ascontiguousarray(visible[..., ::-1])
             self._text(left, ov.lines(), (6, 6))
             self._text(left, [self._visible_label], (6, -6))
             self._text(right, swir_lines, (6, -6))  # the beacons are near the horizon
-            image = np.concatenate([left, right], axis=1)
         else:
             self._text(right, ov.lines() + swir_lines, (6, -6))
-            image = right
+        # The rings go on last, so that a text box (which darkens what it covers) never hides
+        # them: without the visible panel the overlay fills much of a small SWIR panel.
+        for (u, v), name in zip(detected, ids, strict=True):
+            c = (int(round(u)), int(round(v)))
+            cv2.circle(right, c, ring, (60, 220, 60), 1, cv2.LINE_AA)
+            if labels:
+                cv2.putText(right, name, (c[0] + ring + 2, c[1] - ring),
+                            cv2.FONT_HERSHEY_SIMPLEX, self._font_scale * 0.8, (60, 220, 60), 1,
+                            cv2.LINE_AA)
+        image = right if left is None else np.concatenate([left, right], axis=1)
         return VideoFrame(
             image=np.ascontiguousarray(image),
             overlay=ov,
