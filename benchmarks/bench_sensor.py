@@ -83,7 +83,7 @@ def _setup():
     det = Detector(cons, SWIR_640)
     _ = det.matcher  # build the corridor tables outside the timing
     pose = GlidePath().camera_pose(2000.0)
-    t = pm.auto_exposure(pose)
+    t = pm.expected_exposure(pose)
     pred = pm.beacon_signals(pose, t).uv_px
     return cons, pm, det, pose, t, pred
 

@@ -142,7 +142,7 @@ def test_pixel_noise_is_the_centroid_crlb_of_the_photomatrix_signal():
                                  frames.camera_pose_from_body(pb.path.body_position_m[i],
                                                               pb.path.body_ypr_rad[i],
                                                               ev.mount).camera_from_runway)
-        sig = pm.beacon_signals(pose, pm.auto_exposure(pose))
+        sig = pm.beacon_signals(pose, pm.expected_exposure(pose))
         for j in range(3):
             direct = centroid_crlb_px(float(sig.signal_e[j]), float(sig.background_e[j]),
                                       SWIR_640.read_noise_e, SWIR_640.psf_sigma_px)

@@ -161,8 +161,8 @@ def _three(tmp_path, name, positions_m, powers_w):
 
 
 def test_acquisition_check_refuses_a_layout_whose_pairs_are_all_oblique(tmp_path):
-    """The first layout the gust-corridor search returned (before the check existed): a near
-    pair 18 m apart along the runway and a far beacon on the centreline. Its bound is half
+    """A layout the gust-corridor search returns without the acquisition check: a near pair
+    18 m apart along the runway and a far beacon on the centreline. Its bound is half
     paper-3's, but the zero approximation's equal-range assumption is 14 % off for the oblique
     pair, one Newton step does not converge and the residual test refuses every fix -- in the
     closed loop 40 of 40 runs never acquired. Noise-free and deterministic, so the fractions

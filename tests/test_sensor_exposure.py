@@ -141,9 +141,6 @@ def test_control_law_and_validation():
             AutoExposure(SWIR_640, **bad)
 
 
-def test_expected_exposure_keeps_its_former_name():
-    pm, _ = make("day")
-    pose = GLIDE.camera_pose(1000.0)
-    assert pm.auto_exposure(pose) == pm.expected_exposure(pose)
+def test_metering_loop_starts_at_the_cameras_exposure():
     cam = dataclasses.replace(SWIR_640, exposure_s=1e-3)
     assert AutoExposure(cam).exposure_s == 1e-3

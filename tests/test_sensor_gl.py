@@ -75,7 +75,7 @@ def test_both_paths_agree_on_each_beacon_signal(renderer, distance):
     # statistical error of the mean at these SNRs is < 1 %.
     pose = GlidePath().camera_pose(distance)
     pm_a, pm_g = photomatrix(seed=1), photomatrix(seed=2)
-    t = pm_a.auto_exposure(pose)
+    t = pm_a.expected_exposure(pose)
     bg = renderer.background_rate(pm_g, pose)
     occ = renderer.occluded(pose)
     assert not occ.any()

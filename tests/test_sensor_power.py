@@ -32,9 +32,9 @@ def test_acquisition_range_is_where_the_snr_crosses_the_threshold():
     pm = pm_at(4000)
     r = acquisition_range(pm)
     glide = GlidePath()
-    inside = pm.beacon_signals(glide.camera_pose(0.98 * r), pm.auto_exposure(
+    inside = pm.beacon_signals(glide.camera_pose(0.98 * r), pm.expected_exposure(
         glide.camera_pose(0.98 * r)))
-    outside = pm.beacon_signals(glide.camera_pose(1.02 * r), pm.auto_exposure(
+    outside = pm.beacon_signals(glide.camera_pose(1.02 * r), pm.expected_exposure(
         glide.camera_pose(1.02 * r)))
     assert np.all(inside.snr >= 15.0)
     assert np.sum(outside.snr >= 15.0) < 3

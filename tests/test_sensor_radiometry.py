@@ -36,7 +36,7 @@ def measured_flux(pm, pose, frames=20, half=7):
     averaged over frames; each range gets the exposure that fills the peak to half the well,
     so every measurement has ~85 ke⁻ and a statistical error of ~0.5 %.
     """
-    t = pm.auto_exposure(pose, peak_fill=0.5)
+    t = pm.expected_exposure(pose, peak_fill=0.5)
     vals = []
     for _ in range(frames):
         fr = pm.render(pose, roi=pm.beacon_signals(pose).uv_px, roi_half_px=half, exposure_s=t)

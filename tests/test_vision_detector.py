@@ -57,7 +57,7 @@ def make(cons="paper-3", visibility=8000.0, illumination="day", distractors=(), 
 def test_zero_visibility_gives_no_fix_and_a_reason():
     pm, det = make(visibility=0.0)
     pose = GLIDE.camera_pose(1500.0)
-    d = det.detect(pm.render(pose, exposure_s=pm.auto_exposure(pose)))
+    d = det.detect(pm.render(pose, exposure_s=pm.expected_exposure(pose)))
     assert not d.has_fix and "no blob" in d.reason
     assert not d.found.any()
 
@@ -104,7 +104,7 @@ def test_sun_glint_is_rejected_as_extended():
     # A glint off a puddle (1 m, 20 W/sr in band) near the beacons' line of sight.
     pm, det = make(distractors=[Distractor((250, 0, 10), 20.0, size_m=1.0, label="glint")])
     pose = GLIDE.camera_pose(600.0)
-    fr = pm.render(pose, exposure_s=pm.auto_exposure(pose))
+    fr = pm.render(pose, exposure_s=pm.expected_exposure(pose))
     d = det.detect(fr)
     assert d.has_fix and correct(det.detect(fr), fr)
     glint_uv = fr.distractor_uv_px[0]
@@ -150,7 +150,7 @@ def test_tracking_identification_right_on_every_frame_with_distractors(cons):
     n_fix = 0
     poses = approach_poses()
     for pose in poses:
-        t = pm.auto_exposure(pose)
+        t = pm.expected_exposure(pose)
         fr = pm.render(pose, exposure_s=t)
         pred = fr.truth.uv_px + rng.normal(0, 1.0, fr.truth.uv_px.shape)
         pred[~fr.truth.in_view] = np.nan
@@ -174,7 +174,7 @@ def test_acquisition_with_modulated_beacons_right_on_every_frame():
         lat = 40 * np.sin(i)
         pose_on = GLIDE.camera_pose(d_m, lateral_m=lat, roll_deg=5 * np.sin(i))
         pose_off = GLIDE.camera_pose(d_m - 0.5, lateral_m=lat, roll_deg=5 * np.sin(i))
-        t = pm.auto_exposure(pose_on)
+        t = pm.expected_exposure(pose_on)
         on = pm.render(pose_on, exposure_s=t, time_s=2 * i / 60)
         off = pm.render(pose_off, exposure_s=t, time_s=(2 * i + 1) / 60)
         assert on.truth.on.all() and not off.truth.on.any()
@@ -194,7 +194,7 @@ def test_geometry_only_acquisition_is_never_wrong(cons, min_rate):
     fixes = 0
     poses = approach_poses()
     for pose in poses:
-        fr = pm.render(pose, exposure_s=pm.auto_exposure(pose))
+        fr = pm.render(pose, exposure_s=pm.expected_exposure(pose))
         d = det.detect(fr)
         if d.has_fix:
             assert correct(d, fr), (pose.position_m, d.blob_index)
@@ -210,7 +210,7 @@ def test_bright_distractors_make_three_beacon_acquisition_decline_not_guess():
     pm, det = make("paper-3", distractors=EDGE + APPROACH + floodlights(1.0), seed=5)
     wrong = 0
     for pose in approach_poses(n=15):
-        fr = pm.render(pose, exposure_s=pm.auto_exposure(pose))
+        fr = pm.render(pose, exposure_s=pm.expected_exposure(pose))
         d = det.detect(fr)
         wrong += d.has_fix and not correct(d, fr)
     assert wrong == 0

@@ -76,10 +76,6 @@ class State:
         """Descent rate [m/s] (positive down)."""
         return float(-self.velocity_m_s[1])
 
-    @property
-    def main_gear_contact(self) -> bool:
-        return self.weight_on_wheels[1] or self.weight_on_wheels[2]
-
 
 @dataclass(slots=True)
 class Controls:

@@ -293,7 +293,7 @@ def optimize_cmd(n_beacons, area_file, visibility_m, out_file, initial, camera, 
         (f"autoland layout optimize --beacons {n_beacons} --area {area_file} --visibility "
          f"{visibility_m:g} --out {out_file}")
     header = [
-        f"{layout_name}: {n_beacons} beacons from `autoland layout optimize` (issue #8).",
+        f"{layout_name}: {n_beacons} beacons from `autoland layout optimize`.",
         f"Command: {command}",
         f"Allowed areas {areas.name} ({area_file}); camera {cam.name}, airframe {aircraft} "
         f"(mount pitch {profile.mount.pitch_rad / DEG:.1f} deg);",

@@ -5,7 +5,7 @@ margin for the tracking window), above the detection threshold; and the one-sigm
 image centre. The noise is the centroid Cramér–Rao bound
 (:func:`autoland.vision.centroid_crlb_px`) at the beacon's expected signal and background
 (:meth:`autoland.sensor.Photomatrix.beacon_signals`, at the exposure the camera's automatic
-exposure picks, :meth:`~autoland.sensor.Photomatrix.auto_exposure`) -- exactly what the
+exposure picks, :meth:`~autoland.sensor.Photomatrix.expected_exposure`) -- exactly what the
 simulator's ``analytic`` vision fidelity draws, and what the detector's Gaussian-fit centroid
 reaches (0.97–1.04 of the bound, ``tests/test_vision_centroid.py``). Haze lowers the signal
 (Beer–Lambert) and brightens the air light, distance lowers it as 1/R²: both widen the noise.
@@ -233,7 +233,7 @@ def beacon_visibility(
     near_sensor = in_front & camera.in_image(np.nan_to_num(uv, nan=-1e9), margin_px=-2.0)
     for i in np.flatnonzero(near_sensor.any(axis=1)):
         pose = frames.CameraPose(params[i, :3] + lift, rot[i])
-        t = pm.auto_exposure(pose)
+        t = pm.expected_exposure(pose)
         sig = pm.beacon_signals(pose, t)
         signal[i] = sig.signal_e           # 0 off the sensor (the photomatrix's in_view)
         background[i] = sig.background_e

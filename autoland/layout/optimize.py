@@ -31,7 +31,6 @@ search was blind at 0.6 % of the poses of a 24-pose one, and a 24-pose optimum a
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -423,7 +422,7 @@ def optimize(
         Also require the solver to acquire from its zero approximation, noise-free, at every
         pose of the design family with three or more beacons in view
         (:func:`acquisition_failures`); a layout failing anywhere is infeasible. On by default
-        (layouts found before it was added, e.g. ``beacons/optimised-3.toml``, pass it).
+        (``beacons/optimised-3.toml`` was searched with it off and passes it).
 
     Returns
     -------
@@ -533,8 +532,3 @@ def _densified(family: Sequence[ApproachPath], poses: int = 200) -> list[Approac
     from the glide-path geometry, so a crab held down to the decrab height is not smoothed
     away by interpolating between sparse poses)."""
     return [p.resampled(poses) for p in family]
-
-
-def stderr_progress(line: str) -> None:
-    """Progress printer for :func:`optimize`: one line to stderr."""
-    print(line, file=sys.stderr, flush=True)

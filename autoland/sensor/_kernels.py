@@ -4,9 +4,9 @@ Why compiled: a tracking frame is three 15×15 windows; in NumPy its rendering a
 are some 300 operations on arrays of a few hundred elements, whose call overhead (1–3 µs
 each) is the whole cost, and the Gauss–Newton centroid fit iterates over them. A full frame
 is 327 680 pixels that NumPy walked a dozen times (noise, ADC, threshold). These kernels do
-the per-pixel and per-window loops in one compiled call each, with the arithmetic of the NumPy
-code they replace (float32 where it was float32, the same order of operations), so frames and
-detections keep their statistics; ``tests/test_sensor_kernels.py`` checks them against NumPy
+the per-pixel and per-window loops in one compiled call each, in float32 where the frame is
+float32 and in the order of operations of plain NumPy references, so frames and detections
+have those references' statistics; ``tests/test_sensor_kernels.py`` checks them against the
 references. Random numbers are never drawn here: they come from the caller's
 ``numpy.random.Generator`` and are passed in.
 

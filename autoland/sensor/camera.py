@@ -187,16 +187,6 @@ class Camera:
         """OpenCV distortion vector (k1, k2, p1, p2, k3) [-]."""
         return self._dist.copy()
 
-    @property
-    def fov_deg(self) -> tuple[float, float]:
-        """Horizontal and vertical field of view, 2 atan(N p / 2f) [deg]."""
-        w = self.width_px * self.pixel_pitch_m
-        h = self.height_px * self.pixel_pitch_m
-        return (
-            float(np.degrees(2 * np.arctan(w / (2 * self.focal_length_m)))),
-            float(np.degrees(2 * np.arctan(h / (2 * self.focal_length_m)))),
-        )
-
     def distort(self, uv_ideal_px: ArrayLike) -> FloatArray:
         """Apply the OpenCV lens model to ideal pinhole pixels (n, 2) [px] -> [px]."""
         uv = np.asarray(uv_ideal_px, dtype=float)

@@ -151,7 +151,7 @@ def frame(range_m, height_m, glide_deg, visibility, model, visibility_def, rain,
     elif p is not None:
         pm.set_power(p)
     pose = glide.camera_pose(range_m, height_m)
-    t = exposure_ms * 1e-3 if exposure_ms is not None else pm.auto_exposure(pose)
+    t = exposure_ms * 1e-3 if exposure_ms is not None else pm.expected_exposure(pose)
     fr = pm.render(pose, exposure_s=t, time_s=0.0)
     det = Detector(cons, cam, corridor=ApproachCorridor(aim_x_m=aim_x)).detect(fr)
     truth = fr.truth

@@ -414,9 +414,6 @@ class Photomatrix:
         return buf
 
     # -- radiometric core -------------------------------------------------------------------
-    def _noise_floor_e2(self) -> float:
-        return self._const()["noise_floor"]
-
     def background_rate_at(self, pose: CameraPose, rays_camera: ArrayLike) -> FloatArray:
         """Scene background electron rate per pixel along camera-frame rays (n, 3) [e⁻/s]."""
         rays = np.asarray(rays_camera, dtype=float)
@@ -561,15 +558,6 @@ class Photomatrix:
         if peak.size:
             t = min(t, peak_fill * cam.full_well_e / (float(np.max(peak)) + bg_max))
         return float(np.clip(t, cam.min_exposure_s, cam.exposure_s))
-
-    def auto_exposure(
-        self, pose: CameraPose, time_s: float = 0.0, background_fill: float = 0.5,
-        peak_fill: float = 0.8,
-    ) -> float:
-        """:meth:`expected_exposure` under its former name (the power law, the acquisition
-        range and the analytic vision fidelity call it); the metering loop for frames in the
-        loop is :class:`autoland.sensor.exposure.AutoExposure`."""
-        return self.expected_exposure(pose, time_s, background_fill, peak_fill)
 
     # -- analytic rendering -----------------------------------------------------------------
     def render(

@@ -40,7 +40,7 @@ def _snr_terms(pm: Photomatrix, distance_m: float, glide: GlidePath,
                exposure_s: float | None = None):
     """Signal per watt s₁ [e⁻/W], noise term N [e⁻²] and visibility per beacon at a point."""
     pose = glide.camera_pose(distance_m)
-    t = pm.auto_exposure(pose) if exposure_s is None else exposure_s
+    t = pm.expected_exposure(pose) if exposure_s is None else exposure_s
     sig = pm.beacon_signals(pose, t)
     cam = pm.camera
     powers = pm.powers_w
@@ -85,7 +85,7 @@ def acquisition_range(
 
     def ok(d: float) -> bool:
         pose = glide.camera_pose(d)
-        sig = pm.beacon_signals(pose, pm.auto_exposure(pose))
+        sig = pm.beacon_signals(pose, pm.expected_exposure(pose))
         return int(np.sum(sig.in_view & (sig.snr >= snr_required))) >= need
 
     grid = np.geomspace(min_distance_m, max_distance_m, 60)
@@ -176,7 +176,7 @@ class PowerLaw:
             pm.set_power(1.0)
             pose = glide.camera_pose(self.acquisition_range_m)
             # The exposure at acquisition is set by the background (the beacons are faint).
-            t = pm.auto_exposure(pose, peak_fill=np.inf)
+            t = pm.expected_exposure(pose, peak_fill=np.inf)
             s1, noise, in_view, _ = _snr_terms(pm, self.acquisition_range_m, glide, t)
             eye = self.eye_safe_power_w(pm)
             cap = min(self.max_power_w, eye)

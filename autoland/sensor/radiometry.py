@@ -164,13 +164,6 @@ class Emitter:
         inside = ndtr((hi - self.wavelength_m) / s) - ndtr((lo - self.wavelength_m) / s)
         return camera.filter_peak_transmission * inside
 
-    def is_on(self, time_s: float) -> bool:
-        """On/off state at a time [s]: on in the first half of each modulation period."""
-        if self.modulation_hz <= 0:
-            return True
-        phase = (time_s * self.modulation_hz) % 1.0
-        return bool(phase < 0.5)
-
 
 def electrons_per_joule(camera: Camera, wavelength_m: float) -> float:
     """Detected electrons per joule entering the pupil, τ_optics QE / (h c / λ) [e⁻/J]."""

@@ -25,9 +25,9 @@ the run's status at the latest camera frame (mode, beacons found, fix accepted o
 printed on the SWIR panel, and the centroids the run solved its pose from at that camera
 frame (its ``u_px``/``v_px``/``beacon_ids``) are ringed with their ids. The video's own frame is
 drawn at the video frame's time, up to one camera period after the run's frame, so at 25 Hz a
-ring can sit a fraction of a pixel off the spot it was measured on. Detections of runs written
-before the centroids were recorded have none; the video then rings what the detector finds on
-its own frame (same detector and camera, its own noise draw), and says so.
+ring can sit a fraction of a pixel off the spot it was measured on. A detections table without
+the centroid columns has none to ring; the video then rings what the detector finds on its own
+frame (same detector and camera, its own noise draw), and says so.
 
 The overlay (stage/section/phase, ΔY, ΔZ, wheel height, slant range to the threshold) is
 :func:`overlay_at`, the same function the renderer calls, so tests can check it against the

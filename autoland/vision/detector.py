@@ -23,10 +23,10 @@ Steps, for each window of a :class:`autoland.sensor.photomatrix.Frame`:
 
 Speed: steps 3–6 and the acquisition geometry run in compiled kernels
 (:mod:`autoland.sensor._kernels`) that read the frame's uint16 windows directly (no float
-copies of the frame); the grey opening is OpenCV's. The per-pixel arithmetic is the float32
-arithmetic of the NumPy code they replaced, so the same frame gives the same blobs; ties
-between equally bright local maxima within 2 px now go to the earlier pixel (NumPy's sort left
-that order unspecified). A Detector keeps work buffers between frames: use one per thread.
+copies of the frame); the grey opening is OpenCV's. The per-pixel arithmetic is float32, in
+the order of the NumPy references of ``tests/test_sensor_kernels.py``, so the same frame gives
+the same blobs; of equally bright local maxima within 2 px the earlier pixel (raster order)
+wins. A Detector keeps work buffers between frames: use one per thread.
 """
 
 from __future__ import annotations
@@ -190,11 +190,6 @@ class Detections:
     has_fix: bool = False
     reason: str = ""
     ambiguous: bool = False
-
-    @property
-    def identified_ids(self) -> list[str]:
-        """Ids of the beacons found."""
-        return [i for i, f in zip(self.ids, self.found, strict=True) if f]
 
 
 _REASONS = ("", "too large: glint or extended light", "elongated",
