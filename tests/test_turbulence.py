@@ -331,10 +331,14 @@ def test_step_length_tolerance_reuses_the_discretisation():
 
 def test_linear_gusts_do_not_depend_on_the_span():
     # Same noise stream (three columns are reserved for p, q, r either way); only rounding
-    # in the exponential differs.
+    # differs. The rate states make ‖AΔs‖ larger, so the exponential takes more squarings
+    # (each ~n·ε relative, n ≤ 8): Φ differs by ~1e-14, and the filter state carries that
+    # error over its memory of L/Δs = 600 steps (L = 300 m, Δs = 0.5 m) and its σ of up to
+    # 2 m/s, ~1e-11 (measured 8e-11). atol 1e-9 is 10× the measured; a real dependence on the
+    # span would show at the size of σ (~1 m/s).
     with_rates = DrydenTurbulence(seed=4, span_m=SPAN).sample(V, DT, 5000)
     without = DrydenTurbulence(seed=4).sample(V, DT, 5000)
-    np.testing.assert_allclose(with_rates[:, :3], without, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(with_rates[:, :3], without, rtol=0, atol=1e-9)
 
 
 def test_same_seed_same_numbers_and_seed_forms():

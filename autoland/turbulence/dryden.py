@@ -1,94 +1,21 @@
 """Dryden (and von Kármán) continuous turbulence, discretised exactly, batch or streaming.
 
-Axes
-----
-The outputs are gust components on the turbulence axes of the MIL specifications:
+Outputs are gust components on the MIL turbulence axes: ``u`` along the air-relative flight
+path (forward), ``v`` horizontal to its right, ``w`` vertical and positive **down** [m/s], and
+with ``span_m`` the gust-gradient rates ``p, q, r`` [rad/s]. They are the velocity of the air
+(the gust adds to the wind); rotating them into NED or the runway frame is the caller's job.
 
-- ``u`` — longitudinal, along the air-relative flight path (positive forward) [m/s];
-- ``v`` — lateral, horizontal and to the right of the flight path [m/s];
-- ``w`` — vertical, positive **down** (MIL convention) [m/s];
-- ``p, q, r`` (only with ``span_m``) — the gust-gradient "angular velocities" about u, v, w
-  [rad/s]: p_g from the spanwise gradient of w_g, q_g = ±∂w_g/∂x, r_g = ∓∂v_g/∂x (signs
-  below).
+Frozen turbulence: every shaping filter is a function of the distance flown, driven by
+spatial white noise of two-sided PSD 1, and is advanced exactly over each step Δs = VΔt
+(x⁺ = Φx + Gn, Φ = e^{AΔs}, GGᵀ = P − ΦPΦᵀ with P the stationary covariance), so the variance
+is right for any V and Δt. ``"MIL-F-8785C"``, ``"MIL-HDBK-1797"`` (the handbook's length
+convention and q, r signs) and ``"von-karman"`` (rational fits) are the specifications. One
+generator per instance; streaming gives bit for bit the batch numbers.
 
-They are the velocity of the air (the gust adds to the wind). Rotating them into NED (or the
-runway frame) is the caller's job: build (u, v, w) along the flight path's track and flight-path
-angle, heading first. Note that MIL-F-8785C defines its *low-altitude* (h < 1000 ft) turbulence
-on axes aligned with the mean wind (u along the horizontal mean wind, w vertical) rather than
-with the flight path; the generator does not care, the caller chooses the rotation.
-
-Model
------
-Frozen turbulence (Taylor): the gust field is fixed in the air mass and the aircraft flies
-through it at airspeed V, so every filter is a function of the distance flown, s. Each channel
-is a shaping filter H(κ) (κ the spatial Laplace variable; s = Vκ in time) driven by spatial
-white noise of two-sided PSD 1; in time, H(s) = H_spatial(s/V) driven by white noise of PSD 1
-is the MIL form (e.g. H_u(s) = σ_u √(2L_u/V) / (1 + (L_u/V)s)). The Dryden filters are exact
-for the Dryden spectra:
-
-- H_u(κ) = σ_u √(2L_u) / (1 + L_uκ)
-- H_v(κ) = σ_v √(L_v) (1 + √3 L_vκ) / (1 + L_vκ)², H_w likewise
-- H_p(κ) = σ_w √(0.8π/L_w) (πL_w/4b)^(1/6) / (1 + (4b/π)κ), driven by its own noise
-- H_q(κ) = s_q κ / (1 + (4b/π)κ) · H_w(κ),  H_r(κ) = s_r κ / (1 + (3b/π)κ) · H_v(κ)
-
-so q shares w's noise and r shares v's (one joint state space per channel).
-
-Specifications
---------------
-``"MIL-F-8785C"``
-    The formulas above with the given lengths; q-sign s_q = +1 and r-sign s_r = −1 (the upper
-    signs of the ± / ∓ the specification writes: q_g = +∂w_g/∂x, r_g = −∂v_g/∂x, i.e. the
-    rotation of the aircraft that would give the same relative-wind gradient; aerodynamic
-    rates are then body rates plus these).
-``"MIL-HDBK-1797"``
-    The handbook writes the lengths as L_u = 2L_v and 2L_w = h (low altitude; 2L_w = L_u =
-    1750 ft above 2000 ft) and writes its v, w and p spectra with 2L_v, 2L_w where 8785C has
-    L_v, L_w. Give the lengths in the handbook's convention (for example from
-    :func:`autoland.turbulence.mil.mil_turbulence` with the same spec) and the velocity
-    spectra come out the same as 8785C's. The p-gust approximation, 0.8 (πL_w/4b)^(1/3) σ_w²/L_w
-    in 8785C, becomes 0.8 (2πL_w/4b)^(1/3) σ_w²/(2L_w) in 1797: the same number at the same
-    height, a different one for the same numeric L_w. What changes the output are the q, r
-    sign conventions: here the lower signs (s_q = −1, s_r = +1, the rotation of the air rather
-    than the equivalent aircraft rotation). This sign choice for 1797 is ours, read off the
-    ± / ∓ notation; it only changes the sign of the q–w and r–v cross-correlation, never a
-    spectrum — check it against the handbook before relying on that sign.
-``"von-karman"``
-    MIL-F-8785C's von Kármán form (a = 1.339) with 8785C lengths and signs, realised by the
-    rational fits of :mod:`autoland.turbulence.spectra` (u: 2 zeros/3 poles, v and w: 3/4;
-    worst error against the exact spectrum 0.32 dB (u) and 0.24 dB (v, w) over
-    10⁻² ≤ LΩ ≤ 10³, variance exact). The p, q, r gusts use the same forms as above.
-
-Discretisation
---------------
-All filters are cascades of first-order sections, so the joint state matrix A is lower
-triangular. Over one step of length Δs = VΔt the state advances exactly as
-
-    x⁺ = Φ x + G n,   Φ = e^{AΔs},   G Gᵀ = Q = P − Φ P Φᵀ,   n ~ N(0, I),
-
-where P is the stationary covariance (A P + P Aᵀ + B Bᵀ = 0). Q is the Van Loan integral
-∫₀^Δs e^{Aτ} B Bᵀ e^{Aᵀτ} dτ (tested against Van Loan's block exponential and against
-adaptive quadrature of the integral), written so that
-the discrete process has covariance exactly P for any Δs: the variance is right for any V and
-Δt, and stays right when they change between steps. For u this is the familiar
-u⁺ = a u + σ_u √(1 − a²) n with a = e^{−VΔt/L_u}. The state starts from a draw of its
-stationary distribution, so there is no start-up transient.
-
-Because Φ depends on Δs only, a new discretisation costs a power series Σ (Δs^k/k!) A^k over
-powers of A computed once per parameter set (with scaling and squaring for long steps), one
-3×3-to-14×14 product and a Cholesky factorisation (no scipy call beyond LAPACK's potrf):
-a step() with a new VΔt costs ~13 µs for Dryden with rates and ~21 µs for von Kármán, against
-~2.5 and ~3.4 µs with VΔt unchanged (benchmarks/results/turbulence.txt). The last few
-discretisations are cached by VΔt. When Q is semi-definite only to rounding (very small Δs
-against slow states) a diagonal of 1e-15 relative is added before factorising.
-
-Randomness and reproducibility
-------------------------------
-One generator per instance. Standard normals are drawn in blocks of ``NOISE_BLOCK`` steps,
-one number per state and step (plus three reserved for p, q, r whether or not ``span_m`` is
-given); the first step's numbers set the initial state. The numbers therefore depend
-only on the seed, the parameters and the sequence of (V, Δt), not on how the calls are split
-between :meth:`~DrydenTurbulence.sample` and :meth:`~DrydenTurbulence.step`: streaming gives
-bit-for-bit the batch numbers (tested), and u, v, w do not depend on ``span_m`` (to rounding).
+The model, the specifications' differences, the discretisation and the randomness contract
+are written out in ``docs/turbulence.md``; the spectra and filters with their publications in
+``docs/references.md`` ("Dryden turbulence", "Von Kármán turbulence", "Exact
+discretisation").
 """
 
 from __future__ import annotations
@@ -116,7 +43,7 @@ _CHUNK = 65536  #: steps per vectorised chunk in sample()
 _CACHE_SIZE = 8  #: discretisations kept (keyed by the step length VΔt)
 _N_RATE = 3  #: noise columns reserved for the r, q, p states
 
-#: q and r filter signs (s_q, s_r) per specification, see the module docstring.
+#: q and r filter signs (s_q, s_r) per specification, see docs/turbulence.md.
 RATE_SIGNS: dict[str, tuple[float, float]] = {
     "MIL-F-8785C": (1.0, -1.0),
     "MIL-HDBK-1797": (-1.0, 1.0),
@@ -184,6 +111,12 @@ def _step_length(airspeed_m_s: float, dt_s: float) -> float:
 def _cholesky_psd(q: FloatArray) -> FloatArray:
     """Lower Cholesky factor of a symmetric positive semi-definite matrix (lower part read).
 
+    LAPACK's potrf called directly (``scipy.linalg.lapack.dpotrf``), not
+    ``scipy.linalg.cholesky``: the wrapper's checks cost 52–91 µs against 11 µs for potrf on
+    the 8-state Dryden-with-rates Q (measured with timeit on this project's 2-core machine),
+    on a path run at every new step length, and it raises where Q is semi-definite only to
+    rounding (von Kármán with rates), which the jitter below handles.
+
     Q = P − ΦPΦᵀ is accurate to rounding in absolute terms (~1e-16 against the unit state
     variances), so directions whose true variance per step is below that (slow states, tiny
     Δs) can come out slightly negative. Then a diagonal of 1e-15 … 1e-12 (relative to the
@@ -236,7 +169,10 @@ def _expm_series(powers: FloatArray, norm_a: float, ds: float) -> FloatArray:
 
     The truncation error is below 1e-19 of the unit norm for ‖AΔs‖₁ ≤ 0.5, and the sum keeps
     exact zeros exact (block and triangular structure). Agrees with
-    :func:`scipy.linalg.expm` to ~1e-15 (tested), for a fraction of the cost.
+    :func:`scipy.linalg.expm` to ~1e-15 (tested). Not ``scipy.linalg.expm`` itself because
+    that is the bottleneck of a new discretisation: 1.2–5 ms against 28 µs for this series on
+    the 8-state Dryden-with-rates A (timeit on this project's 2-core machine, scipy 1.17), and
+    the closed loop re-discretises whenever V·Δt moves by more than 0.5 %.
     """
     theta = norm_a * ds
     squarings = 0
@@ -324,23 +260,28 @@ def _make_kernel(n: int, structure: tuple[list[int], list[tuple[int, ...]], list
 
 
 def _lyapunov(a: FloatArray, bbt: FloatArray) -> FloatArray:
-    """Solve A P + P Aᵀ + BBᵀ = 0 (Kronecker form for the small blocks here, else scipy)."""
-    n = a.shape[0]
-    if n > 6:
-        p = scipy.linalg.solve_continuous_lyapunov(a, -bbt)
-    else:
-        eye = np.eye(n)
-        # vec(AP + PAᵀ) = (I⊗A + A⊗I) vec(P), Kronecker products written out by broadcasting.
-        op = (eye[:, None, :, None] * a[None, :, None, :]
-              + a[:, None, :, None] * eye[None, :, None, :]).reshape(n * n, n * n)
-        p = np.linalg.solve(op, -bbt.reshape(-1)).reshape(n, n)
+    """Stationary covariance P [-] of ẋ = Ax + Bn: A P + P Aᵀ + BBᵀ = 0, symmetrised.
+
+    Parameters
+    ----------
+    a : array (n, n)
+        State matrix [1/m].
+    bbt : array (n, n)
+        Noise input covariance B Bᵀ [1/m].
+
+    Returns
+    -------
+    array (n, n)
+        P [-] (once per parameter set, so the library solver's cost does not matter).
+    """
+    p = scipy.linalg.solve_continuous_lyapunov(a, -bbt)
     return 0.5 * (p + p.T)
 
 
 class DrydenTurbulence:
     """Continuous turbulence on the MIL axes (u, v, w [, p, q, r]), exact for any V and Δt.
 
-    See the module docstring (:mod:`autoland.turbulence.dryden`) for axes, filters, the
+    See ``docs/turbulence.md`` for axes, filters, the
     specifications and the discretisation.
 
     Parameters
