@@ -25,7 +25,7 @@ from autoland.layout import (
     load_path,
     quantity_rows,
 )
-from autoland.layout.evaluate import QUANTITIES, pixel_jacobian
+from autoland.layout.bounds import QUANTITIES, pixel_jacobian
 from autoland.layout.noise import CentroidTable
 from autoland.pose import crlb, solve_batch
 from autoland.sensor.camera import SWIR_640

@@ -16,20 +16,19 @@ beacon's pixel noise from the photomatrix's SNR; see ``docs/layout.md``.
 """
 
 from autoland.layout.area import AllowedAreas, AreaError, Box, PowerBudget, load_areas
-from autoland.layout.compare import compare_table, write_comparison
-from autoland.layout.coverage import CoverageMap, coverage_map
-from autoland.layout.evaluate import (
+from autoland.layout.bounds import (
     QUANTITIES,
     Gate,
-    LayoutEvaluation,
     PathBounds,
     bounds_along,
     distance_gates,
-    evaluate,
     height_gates,
     pixel_jacobian,
     quantity_rows,
 )
+from autoland.layout.compare import compare_table, write_comparison
+from autoland.layout.coverage import CoverageMap, coverage_map
+from autoland.layout.evaluate import LayoutEvaluation, evaluate
 from autoland.layout.geometry import (
     DangerCylinder,
     LayoutShape,

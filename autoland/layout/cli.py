@@ -109,7 +109,7 @@ def _constellation(value: str, hint: str):
 def _setup(camera, visibility_m, illumination, power, aircraft, start_m, points, corridor,
            path_file, noise_px):
     """(camera, family, gates, atmosphere, noise, mount) from the shared options."""
-    from autoland.layout.evaluate import distance_gates, height_gates
+    from autoland.layout.bounds import distance_gates, height_gates
     from autoland.layout.noise import PixelNoise
     from autoland.layout.path import (
         PathError,

@@ -8,6 +8,7 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
+from autoland.layout import plots
 from autoland.layout.evaluate import LayoutEvaluation
 
 _ROWS = (("range", "σ range [m]", 1.0), ("dy", "σ ΔY [m]", 1.0), ("dz", "σ ΔZ [m]", 1.0),
@@ -47,7 +48,6 @@ def compare_table(evaluations: Sequence[LayoutEvaluation]) -> str:
 def write_comparison(evaluations: Sequence[LayoutEvaluation], out_dir: str | Path
                      ) -> list[Path]:
     """``compare.md``, ``compare.json`` (each layout's summary) and the comparison plots."""
-    from autoland.layout import plots
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from autoland import frames
 from autoland.constellation import Constellation
-from autoland.layout.evaluate import (
+from autoland.layout.bounds import (
     LABELS,
     QUANTITIES,
     _as_atmosphere,

@@ -30,8 +30,11 @@ from numpy.typing import NDArray
 
 from autoland import frames
 from autoland.constellation import Beacon, Constellation
+from autoland.pose import model
+from autoland.sensor import Illumination, Photomatrix, PowerLaw
 from autoland.sensor.atmosphere import AtmosphereOptics
 from autoland.sensor.camera import Camera
+from autoland.vision import centroid_crlb_px
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -128,8 +131,6 @@ class CentroidTable:
     LOG_B = np.linspace(-1.0, 6.0, 36)         # 0.1 e⁻ .. 1e6 e⁻ per pixel
 
     def __init__(self, read_noise_e: float, psf_sigma_px: float):
-        from autoland.vision import centroid_crlb_px
-
         self.read_noise_e = float(read_noise_e)
         self.psf_sigma_px = float(psf_sigma_px)
         self.log_sigma = np.array([[np.log(centroid_crlb_px(10.0**ls, 10.0**lb, read_noise_e,
@@ -196,8 +197,6 @@ def beacon_visibility(
     frame_altitude_m : float
         Height of the frame's origin above the ground [m].
     """
-    from autoland.pose import model
-
     beacons = constellation.positions_m
     k = camera.camera_matrix()
     params = np.asarray(camera_params, dtype=float)
@@ -211,8 +210,6 @@ def beacon_visibility(
         sigma = np.where(visible, max(noise.fixed_px, noise.floor_px), np.inf)
         return BeaconVisibility(in_front, in_fov, np.ones((m, n), bool), visible,
                                 np.full((m, n), np.nan), sigma, uv)
-
-    from autoland.sensor import Illumination, Photomatrix, PowerLaw
 
     lifted = _shifted(constellation, float(frame_altitude_m))
     # The generator only draws the hot-pixel map, which the expected signals do not use.

@@ -40,15 +40,12 @@ import numpy as np
 from autoland import frames
 from autoland.constellation import Beacon, Constellation
 from autoland.layout.area import AllowedAreas
-from autoland.layout.evaluate import (
-    MIN_SEPARATION_PX,
-    QUANTITIES,
-    LayoutEvaluation,
-    _as_atmosphere,
-    evaluate,
-)
-from autoland.layout.noise import PixelNoise
+from autoland.layout.bounds import MIN_SEPARATION_PX, QUANTITIES, _as_atmosphere, _min_separation
+from autoland.layout.evaluate import LayoutEvaluation, evaluate
+from autoland.layout.noise import PixelNoise, beacon_visibility
 from autoland.layout.path import ApproachPath, approach_family, default_distances
+from autoland.pose import solve_batch
+from autoland.pose.solver import OK, RESIDUAL, residual_gate
 from autoland.sensor.atmosphere import AtmosphereOptics
 from autoland.sensor.camera import Camera, camera_preset
 
@@ -102,8 +99,6 @@ def geometric_violations(constellation: Constellation, paths: Sequence[ApproachP
     view, or two images merge -- geometry only (no radiometry), so it is cheap on a dense
     family and catches a beacon that leaves the view between the poses of the (sparser)
     family the bounds are computed on."""
-    from autoland.layout.evaluate import _min_separation
-    from autoland.layout.noise import beacon_visibility
 
     geometric = PixelNoise(fixed_px=1.0, edge_margin_px=edge_margin_px)
     bad, total = 0, 0
@@ -157,9 +152,6 @@ def acquisition_failures(ev: LayoutEvaluation, camera: Camera,
     float
         Fraction of the poses with three or more visible beacons that fail [-].
     """
-    from autoland.pose import solve_batch
-    from autoland.pose.solver import OK, RESIDUAL, residual_gate
-
     k = camera.camera_matrix()
     bad, total = 0, 0
     for pb in ev.paths:

@@ -7,10 +7,15 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from autoland.layout.evaluate import QUANTITIES, LayoutEvaluation
+from autoland.layout.bounds import QUANTITIES
+from autoland.layout.coverage import coverage_map
+
+if TYPE_CHECKING:  # annotations only: evaluate imports this module for LayoutEvaluation.write
+    from autoland.layout.evaluate import LayoutEvaluation
 
 _COLOURS = ("C0", "C3", "C2", "C1", "C4", "C5")
 
@@ -148,8 +153,6 @@ def write_evaluation_plots(ev: LayoutEvaluation, out: Path, coverage: bool = Tru
 def coverage_maps(evaluations: Sequence[LayoutEvaluation]) -> dict:
     """Vertical (σ ΔY) and lateral (σ ΔZ) coverage maps of each evaluation on its nominal
     path: {plane: [CoverageMap, ...]}."""
-    from autoland.layout.coverage import coverage_map
-
     out: dict[str, list] = {"vertical": [], "lateral": []}
     for ev in evaluations:
         for plane in out:
