@@ -269,6 +269,28 @@ def load_turbulence_preset(name_or_path: str | Path) -> TurbulencePreset:
     description = doc.get("description", "")
     if not isinstance(description, str):
         raise _fail(path, "description", "a string", description)
+    return TurbulencePreset(name=path.stem, path=path, model=model, spec=spec,
+                            description=description, **_model_fields(path, model, doc))
+
+
+def _model_fields(path: Path, model: str, doc: dict[str, Any]) -> dict[str, Any]:
+    """The model-specific fields of a preset file, validated.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file (for the messages).
+    model : str
+        Its ``model`` key, one of ``MODELS``.
+    doc : dict
+        The parsed TOML.
+
+    Returns
+    -------
+    dict
+        Keyword arguments of :class:`TurbulencePreset` beyond name, path, model, spec and
+        description (σ [m/s], L [m], W20 [m/s], severity).
+    """
     fields: dict[str, Any] = {}
     if model == "fixed":
         for key, strict in (("sigma_m_s", False), ("length_m", True)):
@@ -296,5 +318,4 @@ def load_turbulence_preset(name_or_path: str | Path) -> TurbulencePreset:
                               f"'wind_speed_20ft_kt', 'wind_speed_20ft_m_s'; got {given or 'none'}")
         w20 = _number(path, given[0], doc[given[0]], 0.0, strict=False)
         fields["wind_speed_20ft_m_s"] = w20 * KT_M_S if given[0].endswith("_kt") else w20
-    return TurbulencePreset(name=path.stem, path=path, model=model, spec=spec,
-                            description=description, **fields)
+    return fields
