@@ -65,7 +65,13 @@ def cli() -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Console-script entry point: bad input is one line on stderr and exit status 2."""
+    """Console-script entry point: bad input is one line on stderr and exit status 2.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments without the program name (default: ``sys.argv[1:]``).
+    """
     try:
         rv = cli.main(args=argv, prog_name="autoland", standalone_mode=False)
     except click.UsageError as exc:

@@ -65,7 +65,21 @@ class Beacon:
 
 @dataclass(frozen=True)
 class Constellation:
-    """A named set of beacons in one frame."""
+    """A named set of beacons in one frame.
+
+    Parameters
+    ----------
+    name : str
+        Name (the preset's file stem).
+    beacons : tuple of Beacon
+        The beacons, positions in ``frame`` [m].
+    description : str
+        One line for tables and reports.
+    frame : str
+        Frame of the positions: ``runway`` or a moving body's (``drogue``, ``leader``).
+    source : pathlib.Path, optional
+        File it was read from.
+    """
 
     name: str
     beacons: tuple[Beacon, ...]
@@ -92,6 +106,11 @@ def _fail(path: Path, key: str, expected: str) -> ConstellationError:
 
 def load_constellation(name_or_path: str | Path = "paper-3") -> Constellation:
     """Load a constellation by preset name (``paper-3``) or from a TOML file path.
+
+    Parameters
+    ----------
+    name_or_path : str or pathlib.Path
+        Preset name in ``beacons/`` or a path to a constellation TOML file.
 
     Raises
     ------

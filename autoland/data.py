@@ -38,12 +38,29 @@ def data_dir(name: str) -> Path:
 
 
 def preset_names(folder: str, suffix: str = ".toml") -> list[str]:
-    """Names (file stems) of the presets in a data folder, sorted."""
+    """Names (file stems) of the presets in a data folder, sorted.
+
+    Parameters
+    ----------
+    folder : str
+        Data folder name (``aircraft``, ``beacons``, ``turbulence``, ``campaigns``).
+    suffix : str
+        File suffix of the presets.
+    """
     return sorted(p.stem for p in data_dir(folder).glob(f"*{suffix}"))
 
 
 def resolve_preset(folder: str, name_or_path: str | Path, suffix: str = ".toml") -> Path:
     """Resolve a preset given by name (``paper``) or by a path to a file.
+
+    Parameters
+    ----------
+    folder : str
+        Data folder name (``aircraft``, ``beacons``, ``turbulence``, ``campaigns``).
+    name_or_path : str or pathlib.Path
+        Preset name (file stem in the folder) or a path to a file.
+    suffix : str
+        File suffix of the presets.
 
     Raises
     ------

@@ -45,19 +45,37 @@ CAMFRD_FROM_CAMERA: FloatArray = np.array(
 
 
 def rot_x(angle_rad: float) -> FloatArray:
-    """Frame rotation about x (passive): coordinates in the rotated frame = R @ v."""
+    """Frame rotation about x (passive): coordinates in the rotated frame = R @ v.
+
+    Parameters
+    ----------
+    angle_rad : float
+        Rotation angle [rad].
+    """
     c, s = np.cos(angle_rad), np.sin(angle_rad)
     return np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]])
 
 
 def rot_y(angle_rad: float) -> FloatArray:
-    """Frame rotation about y (passive)."""
+    """Frame rotation about y (passive).
+
+    Parameters
+    ----------
+    angle_rad : float
+        Rotation angle [rad].
+    """
     c, s = np.cos(angle_rad), np.sin(angle_rad)
     return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
 
 
 def rot_z(angle_rad: float) -> FloatArray:
-    """Frame rotation about z (passive)."""
+    """Frame rotation about z (passive).
+
+    Parameters
+    ----------
+    angle_rad : float
+        Rotation angle [rad].
+    """
     c, s = np.cos(angle_rad), np.sin(angle_rad)
     return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
 
@@ -74,7 +92,13 @@ def dcm_from_euler(yaw_rad: float, pitch_rad: float, roll_rad: float) -> FloatAr
 
 
 def euler_from_dcm(dcm: ArrayLike) -> FloatArray:
-    """Inverse of :func:`dcm_from_euler`: (yaw, pitch, roll) [rad] of v_child = C @ v_parent."""
+    """Inverse of :func:`dcm_from_euler`: (yaw, pitch, roll) [rad] of v_child = C @ v_parent.
+
+    Parameters
+    ----------
+    dcm : array (3, 3)
+        Direction-cosine matrix C of v_child = C @ v_parent [-].
+    """
     c = np.asarray(dcm, dtype=float)
     pitch = -np.arcsin(np.clip(c[0, 2], -1.0, 1.0))
     yaw = np.arctan2(c[0, 1], c[0, 0])
@@ -83,7 +107,17 @@ def euler_from_dcm(dcm: ArrayLike) -> FloatArray:
 
 
 def body_from_runway(yaw_rad: float, pitch_rad: float, roll_rad: float) -> FloatArray:
-    """DCM taking runway-frame vectors to body FRD: v_body = C @ v_runway."""
+    """DCM taking runway-frame vectors to body FRD: v_body = C @ v_runway.
+
+    Parameters
+    ----------
+    yaw_rad : float
+        Yaw ψ [rad].
+    pitch_rad : float
+        Pitch θ (the paper's υ) [rad].
+    roll_rad : float
+        Roll φ (the paper's γ) [rad].
+    """
     return dcm_from_euler(yaw_rad, pitch_rad, roll_rad) @ NED_FROM_RUNWAY
 
 
@@ -99,7 +133,13 @@ def runway_from_ned(runway_heading_rad: float) -> FloatArray:
 
 
 def wrap_angle(angle_rad: ArrayLike) -> FloatArray:
-    """Wrap angles to [−π, π) [rad]."""
+    """Wrap angles to [−π, π) [rad].
+
+    Parameters
+    ----------
+    angle_rad : array_like
+        Angles [rad].
+    """
     a = np.asarray(angle_rad, dtype=float)
     return (a + np.pi) % (2.0 * np.pi) - np.pi
 
@@ -166,7 +206,15 @@ def camera_pose_from_body(
 
 
 def body_pose_from_camera(pose: CameraPose, mount: CameraMount) -> tuple[FloatArray, FloatArray]:
-    """Inverse of :func:`camera_pose_from_body`: (body position [m], yaw/pitch/roll [rad])."""
+    """Inverse of :func:`camera_pose_from_body`: (body position [m], yaw/pitch/roll [rad]).
+
+    Parameters
+    ----------
+    pose : CameraPose
+        Camera position [m] and orientation in the runway frame.
+    mount : CameraMount
+        Camera position in the body frame [m] and its attitude on the body [rad].
+    """
     c_br = mount.camera_from_body().T @ pose.camera_from_runway
     ypr = euler_from_dcm(c_br @ RUNWAY_FROM_NED)
     position = pose.position_m - c_br.T @ np.asarray(mount.position_body_m, dtype=float)
@@ -191,7 +239,15 @@ def image_yz_to_pixel(yz: ArrayLike, camera_matrix: ArrayLike) -> FloatArray:
 
 
 def pixel_to_image_yz(uv: ArrayLike, camera_matrix: ArrayLike) -> FloatArray:
-    """Inverse of :func:`image_yz_to_pixel`: pixels (u right, v down) to normalised (y, z)."""
+    """Inverse of :func:`image_yz_to_pixel`: pixels (u right, v down) to normalised (y, z).
+
+    Parameters
+    ----------
+    uv : array (..., 2)
+        Pixel coordinates, u right, v down [px].
+    camera_matrix : array (3, 3)
+        Camera intrinsics K [px].
+    """
     k = np.asarray(camera_matrix, dtype=float)
     uv = np.asarray(uv, dtype=float)
     y = (k[1, 2] - uv[..., 1]) / k[1, 1]
@@ -203,6 +259,15 @@ def project_points(
     points_runway_m: ArrayLike, pose: CameraPose, camera_matrix: ArrayLike
 ) -> tuple[FloatArray, NDArray[np.bool_]]:
     """Project runway-frame points to pixels (ideal pinhole, no distortion).
+
+    Parameters
+    ----------
+    points_runway_m : array (n, 3)
+        Points in the runway frame [m].
+    pose : CameraPose
+        Camera position [m] and orientation in the runway frame.
+    camera_matrix : array (3, 3)
+        Camera intrinsics K [px].
 
     Returns
     -------

@@ -15,7 +15,15 @@ MODULE_STREAMS = ("dispersion", "turbulence", "nav", "sensor", "vision", "faults
 
 
 def run_seed_sequence(seed: int, run_index: int | None = None) -> np.random.SeedSequence:
-    """Seed sequence of one run: the seed alone, or a campaign seed and the run's index."""
+    """Seed sequence of one run: the seed alone, or a campaign seed and the run's index.
+
+    Parameters
+    ----------
+    seed : int
+        The run's seed, or the campaign seed.
+    run_index : int, optional
+        The run's index in its campaign (the spawn key).
+    """
     if seed < 0:
         raise ValueError(f"seed {seed}: expected a non-negative integer")
     if run_index is None:
@@ -24,7 +32,13 @@ def run_seed_sequence(seed: int, run_index: int | None = None) -> np.random.Seed
 
 
 def module_rngs(seq: np.random.SeedSequence) -> dict[str, np.random.Generator]:
-    """One independent generator per module name in :data:`MODULE_STREAMS`."""
+    """One independent generator per module name in :data:`MODULE_STREAMS`.
+
+    Parameters
+    ----------
+    seq : numpy.random.SeedSequence
+        The run's seed sequence (:func:`run_seed_sequence`).
+    """
     return {
         name: np.random.default_rng(
             np.random.SeedSequence(seq.entropy, spawn_key=(*seq.spawn_key, i))

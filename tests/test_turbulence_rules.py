@@ -265,21 +265,26 @@ def _public_callables():
             yield name, obj
 
 
-def test_every_public_callable_documents_every_argument():
+def _undocumented(qualname, obj):
+    """``qualname(arg)`` for every argument of ``obj`` its numpydoc docstring leaves out."""
+    doc = inspect.getdoc(obj) or ""
+    try:
+        params = inspect.signature(obj).parameters
+    except (TypeError, ValueError):
+        return []
     missing = []
-    for qualname, obj in _public_callables():
-        doc = inspect.getdoc(obj) or ""
-        try:
-            params = inspect.signature(obj).parameters
-        except (TypeError, ValueError):
+    for pname in params:
+        if pname in ("self", "cls"):
             continue
-        for pname in params:
-            if pname in ("self", "cls"):
-                continue
-            # numpydoc: "name : type" or "a, name, b : type" at the start of a line.
-            if not re.search(rf"^\s*(\w+\s*,\s*)*{pname}(\s*,\s*\w+)*\s*:", doc,
-                             re.MULTILINE):
-                missing.append(f"{qualname}({pname})")
+        # numpydoc: "name : type", "a, name, b : type" or "**name" at the start of a line.
+        if not re.search(rf"^\s*((\w+\s*,\s*)*{pname}(\s*,\s*\w+)*\s*:|\*{{1,2}}{pname}\s*$)",
+                         doc, re.MULTILINE):
+            missing.append(f"{qualname}({pname})")
+    return missing
+
+
+def test_every_public_callable_documents_every_argument():
+    missing = [m for q, obj in _public_callables() for m in _undocumented(q, obj)]
     assert not missing, missing
     checked = {q for q, _ in _public_callables()}
     assert {"DrydenTurbulence.sample", "DrydenTurbulence.step", "DrydenTurbulence.from_mil",
@@ -314,3 +319,53 @@ def test_surface_layer_w_follows_mil_low_altitude_structure():
     turbulence = preset.build(height_m=50.0, seed=1)
     turbulence.set_height(10.0)
     assert turbulence.sigma_m_s[2] == pytest.approx(preset.parameters(10.0)[0][2])
+
+
+# Modules whose public API is being restructured by other work in progress (pending: their
+# docstrings are checked once that lands). Private modules (a leading underscore) and click
+# commands (documented by their --help) are not checked.
+_DOC_PENDING = ("autoland.nav", "autoland.control", "autoland.campaign", "autoland.report",
+                "autoland.flight.profile", "autoland.sim.loop")
+
+
+def _package_callables():
+    """(qualified name, object) of every public function, class and method of autoland."""
+    import importlib
+    import pkgutil
+
+    import click
+
+    import autoland
+
+    for info in pkgutil.walk_packages(autoland.__path__, "autoland."):
+        name = info.name
+        if any(name == p or name.startswith(p + ".") for p in _DOC_PENDING):
+            continue
+        if any(part.startswith("_") for part in name.split(".")[1:]):
+            continue
+        mod = importlib.import_module(name)
+        for attr, obj in vars(mod).items():
+            if attr.startswith("_") or getattr(obj, "__module__", None) != name:
+                continue
+            if isinstance(obj, click.Command):
+                continue
+            if inspect.isclass(obj):
+                yield f"{name}.{attr}", obj
+                for meth, value in vars(obj).items():
+                    if not meth.startswith("_") and (
+                            inspect.isfunction(value)
+                            or isinstance(value, (classmethod, staticmethod))):
+                        yield f"{name}.{attr}.{meth}", getattr(obj, meth)
+            elif inspect.isfunction(obj):
+                yield f"{name}.{attr}", obj
+
+
+def test_every_public_callable_of_the_package_documents_every_argument():
+    checked = dict(_package_callables())
+    missing = [m for q, obj in checked.items() for m in _undocumented(q, obj)]
+    assert not missing, missing
+    # The walk reaches every layer (a broken walk would check nothing).
+    for q in ("autoland.frames.project_points", "autoland.layout.evaluate.evaluate",
+              "autoland.pose.solver.solve", "autoland.sensor.camera.Camera.project",
+              "autoland.sim.video.render_video", "autoland.turbulence.dryden.DrydenTurbulence"):
+        assert q in checked, q

@@ -145,6 +145,14 @@ class FlightModel:
     def reset(self, start: ApproachStart, steady_wind_runway_m_s=(0.0, 0.0, 0.0)) -> State:
         """Place the aircraft on the approach, set the steady wind, trim, and return the state.
 
+        Parameters
+        ----------
+        start : ApproachStart
+            Where the approach starts: distance before the aim point, height and lateral
+            offsets [m], airspeed [m/s] (its fields).
+        steady_wind_runway_m_s : array (3,)
+            Steady wind as the runway-frame velocity of the air [m/s].
+
         Raises
         ------
         ValueError
@@ -237,7 +245,13 @@ class FlightModel:
 
     # -- inputs -----------------------------------------------------------------------------
     def set_steady_wind(self, wind_runway_m_s) -> None:
-        """Steady wind as a runway-frame velocity of the air [m/s] (where it moves toward)."""
+        """Steady wind as a runway-frame velocity of the air [m/s] (where it moves toward).
+
+        Parameters
+        ----------
+        wind_runway_m_s : array (3,)
+            Runway-frame velocity of the air [m/s].
+        """
         ned = self.runway.ned_from_runway_vector(np.asarray(wind_runway_m_s, dtype=float))
         self._steady_wind_ned = ned
         f = self._fdm
@@ -251,6 +265,13 @@ class FlightModel:
         Linear gusts go through JSBSim's external gust inputs (NED, persistent). Rotational
         gusts need a model whose aerodynamics read ``autoland/gust-{p,q,r}-rad_sec``; for
         other models they are ignored (see :attr:`accepts_rotational_gusts`).
+
+        Parameters
+        ----------
+        gust_runway_m_s : array (3,)
+            Gust velocity in the runway frame [m/s].
+        gust_rates_rad_s : array (3,), optional
+            Rotational gust p, q, r in the body frame [rad/s].
         """
         c, s = self._cos_sin
         x, y, z = gust_runway_m_s
@@ -269,7 +290,13 @@ class FlightModel:
         return self._gust_rate_inputs
 
     def apply(self, u: Controls) -> None:
-        """Write control inputs (physical signs, see :class:`Controls`) to the model."""
+        """Write control inputs (physical signs, see :class:`Controls`) to the model.
+
+        Parameters
+        ----------
+        u : Controls
+            Normalised control inputs in physical signs [-].
+        """
         f, s = self._fdm, self.profile.signs
         if self._has_sections:
             f["fcs/aileron-cmd-norm"] = 0.0
@@ -289,7 +316,13 @@ class FlightModel:
             f["fcs/speedbrake-cmd-norm"] = min(max(u.speedbrake, 0.0), 1.0)
 
     def step(self, n: int = 1) -> None:
-        """Advance the FDM by ``n`` steps of ``dt_s``."""
+        """Advance the FDM by ``n`` steps of ``dt_s``.
+
+        Parameters
+        ----------
+        n : int
+            Number of FDM steps of ``dt_s`` [-].
+        """
         run = self._fdm.run
         for _ in range(n):
             run()

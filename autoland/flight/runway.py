@@ -63,7 +63,17 @@ class Runway:
     def runway_from_geodetic(
         self, latitude_deg: float, longitude_deg: float, altitude_m: float
     ) -> tuple[float, float, float]:
-        """Runway-frame (X, Y, Z) [m] of a geodetic point (deg, deg, m above ellipsoid)."""
+        """Runway-frame (X, Y, Z) [m] of a geodetic point (deg, deg, m above ellipsoid).
+
+        Parameters
+        ----------
+        latitude_deg : float
+            Geodetic latitude [deg].
+        longitude_deg : float
+            Longitude [deg].
+        altitude_m : float
+            Height above the WGS-84 ellipsoid [m].
+        """
         meridian, prime = self._radii()
         north = math.radians(latitude_deg - self.latitude_deg) * meridian
         east = (
@@ -77,7 +87,17 @@ class Runway:
     def geodetic_from_runway(
         self, x_m: float, y_m: float, z_m: float
     ) -> tuple[float, float, float]:
-        """Inverse of :meth:`runway_from_geodetic`: (latitude deg, longitude deg, altitude m)."""
+        """Inverse of :meth:`runway_from_geodetic`: (latitude deg, longitude deg, altitude m).
+
+        Parameters
+        ----------
+        x_m : float
+            Along the centreline from the threshold [m].
+        y_m : float
+            Up [m].
+        z_m : float
+            To the right of the centreline [m].
+        """
         meridian, prime = self._radii()
         c, s = math.cos(self.heading_rad), math.sin(self.heading_rad)
         north = x_m * c - z_m * s
@@ -89,17 +109,37 @@ class Runway:
         return lat, lon, y_m + self.elevation_m
 
     def ned_from_runway_vector(self, v_runway: FloatArray) -> FloatArray:
-        """Rotate a runway-frame vector into local true NED."""
+        """Rotate a runway-frame vector into local true NED.
+
+        Parameters
+        ----------
+        v_runway : array (3,)
+            Vector in the runway frame (any unit; returned in the same).
+        """
         c, s = math.cos(self.heading_rad), math.sin(self.heading_rad)
         x, y, z = v_runway
         return np.array([x * c - z * s, x * s + z * c, -y])
 
     def runway_from_ned_vector(self, v_ned: FloatArray) -> FloatArray:
-        """Rotate a local true-NED vector into the runway frame."""
+        """Rotate a local true-NED vector into the runway frame.
+
+        Parameters
+        ----------
+        v_ned : array (3,)
+            Vector in local true NED (any unit; returned in the same).
+        """
         c, s = math.cos(self.heading_rad), math.sin(self.heading_rad)
         n, e, d = v_ned
         return np.array([n * c + e * s, -d, -n * s + e * c])
 
     def on_runway(self, x_m: float, z_m: float) -> bool:
-        """True if (X, Z) lies on the paved surface."""
+        """True if (X, Z) lies on the paved surface.
+
+        Parameters
+        ----------
+        x_m : float
+            Along the centreline from the threshold [m].
+        z_m : float
+            To the right of the centreline [m].
+        """
         return 0.0 <= x_m <= self.length_m and abs(z_m) <= 0.5 * self.width_m

@@ -54,7 +54,19 @@ class AreaError(ValueError):
 
 @dataclass(frozen=True)
 class Box:
-    """One allowed area: X, Z ranges and heights (Y) [m]."""
+    """One allowed area: X, Z ranges and heights (Y) [m].
+
+    Parameters
+    ----------
+    name : str
+        Label of the area.
+    x_m : (float, float)
+        X range along the runway axis [m].
+    z_m : (float, float)
+        Z range across it [m].
+    height_m : (float, float)
+        Allowed heights Y of a beacon (mast or post) [m].
+    """
 
     name: str
     x_m: tuple[float, float]
@@ -62,12 +74,31 @@ class Box:
     height_m: tuple[float, float]
 
     def point(self, u: float, w: float, height: float) -> FloatArray:
-        """The point at fractions (u, w) ∈ [0, 1]² of the X and Z ranges, at a height [m]."""
+        """The point at fractions (u, w) ∈ [0, 1]² of the X and Z ranges, at a height [m].
+
+        Parameters
+        ----------
+        u : float
+            Fraction of the X range [-].
+        w : float
+            Fraction of the Z range [-].
+        height : float
+            Height Y [m].
+        """
         return np.array([self.x_m[0] + u * (self.x_m[1] - self.x_m[0]),
                          float(np.clip(height, *self.height_m)),
                          self.z_m[0] + w * (self.z_m[1] - self.z_m[0])])
 
     def contains(self, p, tol: float = 1e-9) -> bool:
+        """Whether a point lies in the box, its heights included, within ``tol``.
+
+        Parameters
+        ----------
+        p : array (3,)
+            Point (X, Y, Z) [m].
+        tol : float
+            Tolerance on every bound [m].
+        """
         x, y, z = (float(v) for v in p)
         return (self.x_m[0] - tol <= x <= self.x_m[1] + tol
                 and self.z_m[0] - tol <= z <= self.z_m[1] + tol
@@ -76,7 +107,17 @@ class Box:
 
 @dataclass(frozen=True)
 class PowerBudget:
-    """Optical power limits [W]."""
+    """Optical power limits [W].
+
+    Parameters
+    ----------
+    total_w : float
+        Total optical power shared by the beacons [W].
+    max_per_beacon_w : float
+        Largest power of one beacon [W].
+    min_per_beacon_w : float
+        Smallest power of one beacon [W].
+    """
 
     total_w: float = 6.0
     max_per_beacon_w: float = 5.0
@@ -84,14 +125,44 @@ class PowerBudget:
 
     def split(self, fractions) -> FloatArray:
         """Powers from positive weights: the budget shared in proportion, each clipped to
-        [min, max] per beacon [W]."""
+        [min, max] per beacon [W].
+
+        Parameters
+        ----------
+        fractions : array_like
+            Positive weights, one per beacon [-].
+        """
         f = np.maximum(np.asarray(fractions, dtype=float), 1e-9)
         return np.clip(self.total_w * f / f.sum(), self.min_per_beacon_w, self.max_per_beacon_w)
 
 
 @dataclass(frozen=True)
 class AllowedAreas:
-    """Allowed areas, the runway's keep-out rectangle and the power budget."""
+    """Allowed areas, the runway's keep-out rectangle and the power budget.
+
+    Parameters
+    ----------
+    name : str
+        Name of the area set (file stem).
+    boxes : tuple of Box
+        The allowed areas.
+    power : PowerBudget
+        The optical power budget.
+    frame : str
+        Frame of the boxes (``runway``).
+    runway_length_m : float, optional
+        Paved length from the threshold [m] (None: no runway keep-out).
+    runway_width_m : float, optional
+        Paved width [m].
+    clearance_m : float
+        Keep-out margin around the paved area [m].
+    beacon_template : dict
+        Radiometric fields copied into every beacon written (source, pattern, ...).
+    description : str
+        One line for tables.
+    source : pathlib.Path, optional
+        File it was read from.
+    """
 
     name: str
     boxes: tuple[Box, ...]
@@ -105,11 +176,23 @@ class AllowedAreas:
     source: Path | None = None
 
     def contains(self, p) -> bool:
-        """Whether a point lies in some allowed box [m]."""
+        """Whether a point lies in some allowed box [m].
+
+        Parameters
+        ----------
+        p : array (3,)
+            Point (X, Y, Z) [m].
+        """
         return any(b.contains(p) for b in self.boxes)
 
     def on_runway(self, p) -> bool:
-        """Whether a point is within the clearance of the paved area [m]."""
+        """Whether a point is within the clearance of the paved area [m].
+
+        Parameters
+        ----------
+        p : array (3,)
+            Point (X, Y, Z) [m].
+        """
         if self.runway_length_m is None:
             return False
         x, _, z = (float(v) for v in p)
@@ -138,6 +221,11 @@ def _number(path, key, value, low=0.0) -> float:
 
 def load_areas(file: str | Path) -> AllowedAreas:
     """Read an area file (module docstring).
+
+    Parameters
+    ----------
+    file : str or pathlib.Path
+        The area TOML file (``layout-areas/*.toml``).
 
     Raises
     ------

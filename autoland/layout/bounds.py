@@ -76,7 +76,17 @@ class Gate:
 
 def height_gates(path: ApproachPath, heights_m: Sequence[float] = DEFAULT_GATE_HEIGHTS_M,
                  touchdown: bool = True) -> tuple[Gate, ...]:
-    """Gates where the (nominal) path descends through the given heights, and touchdown."""
+    """Gates where the (nominal) path descends through the given heights, and touchdown.
+
+    Parameters
+    ----------
+    path : ApproachPath
+        The nominal path.
+    heights_m : sequence of float
+        Wheel heights of the gates [m].
+    touchdown : bool
+        Also a gate at touchdown.
+    """
     gates = []
     for h in heights_m:
         d = path.distance_at_height(float(h))
@@ -90,7 +100,19 @@ def height_gates(path: ApproachPath, heights_m: Sequence[float] = DEFAULT_GATE_H
 def distance_gates(distances_m: Sequence[float], end: bool = True,
                    end_name: str = "contact", path: ApproachPath | None = None
                    ) -> tuple[Gate, ...]:
-    """Gates at distances to go [m] (relative paths), and the path's end."""
+    """Gates at distances to go [m] (relative paths), and the path's end.
+
+    Parameters
+    ----------
+    distances_m : sequence of float
+        Distances to go of the gates [m].
+    end : bool
+        Also a gate at the path's end.
+    end_name : str
+        Label of that gate.
+    path : ApproachPath, optional
+        The path whose end is meant (its smallest distance to go; 0 without it).
+    """
     gates = [Gate(f"{d:g} m to go", float(d)) for d in distances_m]
     if end:
         gates.append(Gate(end_name, 0.0 if path is None else float(np.min(path.distance_m))))
@@ -138,7 +160,13 @@ def pixel_jacobian(camera_params: ArrayLike, beacons_m: ArrayLike, camera_matrix
 
 def quantity_rows(reference_slope: ArrayLike) -> FloatArray:
     """Linear maps from the body pose error (δX, δY, δZ, δψ, δυ, δγ) to the errors of the
-    landing quantities, one (6, 6) per pose, rows in :data:`QUANTITIES` order."""
+    landing quantities, one (6, 6) per pose, rows in :data:`QUANTITIES` order.
+
+    Parameters
+    ----------
+    reference_slope : array (m, 2)
+        dY/dX and dZ/dX of the reference path at each pose [-].
+    """
     s = np.atleast_2d(np.asarray(reference_slope, dtype=float))
     rows = np.zeros((len(s), 6, 6))
     rows[:, 0, 0] = 1.0                      # range: along-track X
@@ -226,11 +254,23 @@ class PathBounds:
         return self.path.distance_m
 
     def sigma_of(self, quantity: str) -> FloatArray:
-        """The bound of one quantity along the path [m or rad]."""
+        """The bound of one quantity along the path [m or rad].
+
+        Parameters
+        ----------
+        quantity : str
+            One of :data:`QUANTITIES`.
+        """
         return self.sigma[:, QUANTITIES.index(quantity)]
 
     def at(self, distance_m: float) -> FloatArray:
-        """The six bounds interpolated at a distance to go (6,) [m, rad]."""
+        """The six bounds interpolated at a distance to go (6,) [m, rad].
+
+        Parameters
+        ----------
+        distance_m : float
+            Distance to go [m].
+        """
         return self.path.interpolate(self.sigma, distance_m)
 
 

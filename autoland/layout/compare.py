@@ -24,7 +24,13 @@ def _cell(v: float) -> str:
 
 def compare_table(evaluations: Sequence[LayoutEvaluation]) -> str:
     """Markdown: one row per gate and quantity, one column per layout, then the ratio of each
-    later layout to the first (below 1: better)."""
+    later layout to the first (below 1: better).
+
+    Parameters
+    ----------
+    evaluations : sequence of LayoutEvaluation
+        The layouts' evaluations (the first is the reference).
+    """
     names = [ev.constellation.name for ev in evaluations]
     heads = ["gate", "quantity", *names] + [f"{n} / {names[0]}" for n in names[1:]]
     lines = ["| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
@@ -47,7 +53,15 @@ def compare_table(evaluations: Sequence[LayoutEvaluation]) -> str:
 
 def write_comparison(evaluations: Sequence[LayoutEvaluation], out_dir: str | Path
                      ) -> list[Path]:
-    """``compare.md``, ``compare.json`` (each layout's summary) and the comparison plots."""
+    """``compare.md``, ``compare.json`` (each layout's summary) and the comparison plots.
+
+    Parameters
+    ----------
+    evaluations : sequence of LayoutEvaluation
+        The layouts' evaluations (the first is the reference).
+    out_dir : str or pathlib.Path
+        Output folder (created).
+    """
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

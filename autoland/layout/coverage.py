@@ -68,7 +68,17 @@ class CoverageMap:
     name: str = ""
 
     def plot(self, ax=None, vmin: float | None = None, vmax: float | None = None):
-        """Heat map (log colour) with the nominal path drawn; returns (ax, image)."""
+        """Heat map (log colour) with the nominal path drawn; returns (ax, image).
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+            Axes to draw on (a new figure's otherwise).
+        vmin : float, optional
+            Lower end of the colour scale [m or rad].
+        vmax : float, optional
+            Upper end of the colour scale [m or rad].
+        """
         import matplotlib
 
         matplotlib.use("Agg")
@@ -128,6 +138,14 @@ def coverage_map(
     offsets_m : array, optional
         Grid heights or lateral positions [m]; heights 0.5 m .. 1.3 × the path's highest,
         lateral ±100 m by default.
+    camera : Camera or str
+        The camera, or a preset name (``swir-640``).
+    mount : frames.CameraMount, optional
+        Camera mount; the default airframe's when omitted.
+    atmosphere : AtmosphereOptics or float, optional
+        The air, or a Koschmieder visibility [m].
+    noise : PixelNoise, optional
+        How image-centre noise is derived (photomatrix SNR by default).
     """
     if plane not in PLANES:
         raise ValueError(f"plane {plane!r}: expected one of {PLANES}")

@@ -44,6 +44,11 @@ FloatArray = NDArray[np.float64]
 class LayoutEvaluation:
     """Bounds of one layout along an approach family, with its flags.
 
+    Parameters
+    ----------
+    extras : dict
+        Free-form figures carried into the summary (for example the optimiser's).
+
     Attributes
     ----------
     constellation : Constellation
@@ -91,7 +96,13 @@ class LayoutEvaluation:
 
     def worst(self, quantity: str | None = None) -> float | dict[str, float]:
         """Worst-case bound over all poses of all paths [m or rad] (inf if blind anywhere);
-        all six as a dict without ``quantity``."""
+        all six as a dict without ``quantity``.
+
+        Parameters
+        ----------
+        quantity : str, optional
+            One of :data:`QUANTITIES`.
+        """
         allv = np.concatenate([pb.sigma for pb in self.paths])
         worst = {q: float(np.max(allv[:, i])) for i, q in enumerate(QUANTITIES)}
         return worst if quantity is None else worst[quantity]
@@ -205,7 +216,15 @@ class LayoutEvaluation:
 
     def write(self, out_dir: str | Path, coverage: bool = True) -> list[Path]:
         """Write ``summary.json``, ``gates.md``, ``bounds.csv`` and the plots (with the
-        coverage heat maps unless ``coverage`` is False) to ``out_dir``."""
+        coverage heat maps unless ``coverage`` is False) to ``out_dir``.
+
+        Parameters
+        ----------
+        out_dir : str or pathlib.Path
+            Output folder (created).
+        coverage : bool
+            Also the coverage heat maps (runway layouts).
+        """
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         paths = [out / "summary.json", out / "gates.md", out / "bounds.csv"]

@@ -57,7 +57,16 @@ class LayoutShape:
 
 
 def layout_shape(beacons_m: ArrayLike, collinear_ratio: float = COLLINEAR_RATIO) -> LayoutShape:
-    """Collinearity and planarity of a layout (``beacons_m`` (n, 3) [m])."""
+    """Collinearity and planarity of a layout (``beacons_m`` (n, 3) [m]).
+
+    Parameters
+    ----------
+    beacons_m : array (n, 3)
+        Beacon positions [m].
+    collinear_ratio : float
+        Second over largest singular value of the centred positions below which the
+        layout counts as collinear [-].
+    """
     b = np.asarray(beacons_m, dtype=float)
     if b.ndim != 2 or b.shape[1] != 3 or len(b) < 1:
         raise ValueError("beacons_m: expected shape (n, 3)")
@@ -87,7 +96,13 @@ class DangerCylinder:
     radius_m: float
 
     def margin(self, points_m: ArrayLike) -> FloatArray:
-        """|ρ − r| / r for points (..., 3) [m]: 0 on the cylinder [-]."""
+        """|ρ − r| / r for points (..., 3) [m]: 0 on the cylinder [-].
+
+        Parameters
+        ----------
+        points_m : array (..., 3)
+            Camera positions [m].
+        """
         p = np.asarray(points_m, dtype=float)
         if not np.isfinite(self.radius_m):
             return np.full(p.shape[:-1], np.inf)
@@ -97,7 +112,15 @@ class DangerCylinder:
         return np.abs(rho - self.radius_m) / self.radius_m
 
     def point_on(self, azimuth_rad: float, height_m: float) -> FloatArray:
-        """A point on the cylinder at an azimuth about the axis and a height along it [m]."""
+        """A point on the cylinder at an azimuth about the axis and a height along it [m].
+
+        Parameters
+        ----------
+        azimuth_rad : float
+            Azimuth about the cylinder's axis [rad].
+        height_m : float
+            Position along the axis [m].
+        """
         a = self.axis
         helper = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
         e1 = np.cross(a, helper)
@@ -108,7 +131,13 @@ class DangerCylinder:
 
 
 def danger_cylinder(triple_m: ArrayLike) -> DangerCylinder:
-    """The danger cylinder of three points (3, 3) [m]."""
+    """The danger cylinder of three points (3, 3) [m].
+
+    Parameters
+    ----------
+    triple_m : array (3, 3)
+        The three beacon positions [m].
+    """
     p = np.asarray(triple_m, dtype=float)
     if p.shape != (3, 3):
         raise ValueError("triple_m: expected shape (3, 3)")

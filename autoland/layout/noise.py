@@ -125,6 +125,13 @@ class CentroidTable:
     Built from :func:`autoland.vision.centroid_crlb_px` (the camera's read noise and PSF);
     bilinear in (log S, log B) of log σ. Outside the grid the nearest edge is used in B and
     the photon-limited scaling σ ∝ S^−½ is extrapolated in S.
+
+    Parameters
+    ----------
+    read_noise_e : float
+        Camera read noise [e⁻ rms].
+    psf_sigma_px : float
+        PSF standard deviation [px].
     """
 
     LOG_S = np.linspace(0.0, 8.0, 81)          # 1 e⁻ .. 1e8 e⁻

@@ -98,7 +98,23 @@ def geometric_violations(constellation: Constellation, paths: Sequence[ApproachP
     """Fraction of the poses of ``paths`` at which fewer than three beacons are in the field of
     view, or two images merge -- geometry only (no radiometry), so it is cheap on a dense
     family and catches a beacon that leaves the view between the poses of the (sparser)
-    family the bounds are computed on."""
+    family the bounds are computed on.
+
+    Parameters
+    ----------
+    constellation : Constellation
+        The layout.
+    paths : sequence of ApproachPath
+        The (dense) approach family.
+    camera : Camera
+        The camera.
+    mount : frames.CameraMount
+        Camera position on the body [m] and its attitude [rad].
+    edge_margin_px : float
+        Margin inside the image edge a beacon must keep [px].
+    min_separation_px : float
+        Image distance below which two beacons merge [px].
+    """
 
     geometric = PixelNoise(fixed_px=1.0, edge_margin_px=edge_margin_px)
     bad, total = 0, 0
@@ -250,7 +266,15 @@ class OptimizationResult:
 
     def write_toml(self, path: str | Path, header: Sequence[str] = ()) -> Path:
         """Write the layout as a constellation TOML (loadable by ``load_constellation``),
-        with ``header`` lines and the search figures as leading comments."""
+        with ``header`` lines and the search figures as leading comments.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The ``.toml`` file to write.
+        header : sequence of str
+            Comment lines written first.
+        """
         out = Path(path)
         lines = [f"# {h}" if h else "#" for h in header]
         unit = "m" if QUANTITIES.index(self.settings.get("quantities", ("dy",))[0]) < 3 \
@@ -360,7 +384,17 @@ class _Encoding:
 
 def design_family(start_m: float = 2000.0, points: int = 24, **kwargs) -> list[ApproachPath]:
     """The approach family the optimiser uses by default: the ``autoland-uav`` family with
-    ``points`` poses per path from ``start_m`` to touchdown."""
+    ``points`` poses per path from ``start_m`` to touchdown.
+
+    Parameters
+    ----------
+    start_m : float
+        Distance to go of the first pose [m].
+    points : int
+        Poses per path [-].
+    **kwargs
+        Passed to :func:`autoland.layout.path.approach_family` (``corridor``, ``geometry``).
+    """
     return approach_family(distances_m=default_distances(start_m, points), **kwargs)
 
 
@@ -415,6 +449,12 @@ def optimize(
         pose of the design family with three or more beacons in view
         (:func:`acquisition_failures`); a layout failing anywhere is infeasible. On by default
         (``beacons/optimised-3.toml`` was searched with it off and passes it).
+    camera : Camera or str
+        The camera, or a preset name (``swir-640``).
+    mount : frames.CameraMount, optional
+        Camera mount; the default airframe's when omitted.
+    noise : PixelNoise, optional
+        How image-centre noise is derived (photomatrix SNR by default).
 
     Returns
     -------

@@ -112,16 +112,34 @@ class ApproachPath:
         return self.body_position_m[:, 1]
 
     def camera_params(self, mount: frames.CameraMount) -> FloatArray:
-        """Camera pose parameters (X, Y, Z [m], yaw, pitch, roll [rad]) at each pose (m, 6)."""
+        """Camera pose parameters (X, Y, Z [m], yaw, pitch, roll [rad]) at each pose (m, 6).
+
+        Parameters
+        ----------
+        mount : frames.CameraMount
+            Camera position on the body [m] and its attitude [rad].
+        """
         return _camera_geometry(self, mount)[0]
 
     def camera_from_body_jacobian(self, mount: frames.CameraMount) -> FloatArray:
-        """d(camera params)/d(body params) at each pose, (m, 6, 6) [m/m, m/rad, rad/rad]."""
+        """d(camera params)/d(body params) at each pose, (m, 6, 6) [m/m, m/rad, rad/rad].
+
+        Parameters
+        ----------
+        mount : frames.CameraMount
+            Camera position on the body [m] and its attitude [rad].
+        """
         return _camera_geometry(self, mount)[1]
 
     def distance_at_height(self, height_m: float) -> float:
         """Distance to go where the path first descends through ``height_m`` [m] (NaN if it
-        never does)."""
+        never does).
+
+        Parameters
+        ----------
+        height_m : float
+            Wheel height [m].
+        """
         h = self.height_m
         above = h >= height_m
         idx = np.flatnonzero(above[:-1] & ~above[1:])
@@ -134,7 +152,13 @@ class ApproachPath:
     def resampled(self, poses: int) -> ApproachPath:
         """The same path at ``poses`` distances to go, geometric from its start down to its
         smallest positive distance, then its end: rebuilt from its geometry where it knows it,
-        otherwise interpolated between its poses."""
+        otherwise interpolated between its poses.
+
+        Parameters
+        ----------
+        poses : int
+            Number of poses [-].
+        """
         d = self.distance_m
         positive = d[d > 0]
         low = float(positive.min()) if len(positive) else float(d.max()) * 1e-3
@@ -152,7 +176,15 @@ class ApproachPath:
         return np.argsort(self.distance_m)
 
     def interpolate(self, values: ArrayLike, distance_m: float) -> FloatArray:
-        """Values given at the poses (m, ...) linearly interpolated at a distance to go."""
+        """Values given at the poses (m, ...) linearly interpolated at a distance to go.
+
+        Parameters
+        ----------
+        values : array (m, ...)
+            One value per pose (any unit).
+        distance_m : float
+            Distance to go [m].
+        """
         v = np.asarray(values, dtype=float)
         d = self.distance_m[self._order]
         v = v[self._order]
@@ -253,7 +285,13 @@ class GlideGeometry:
         return self.speed_m_s * tau * math.log((self.flare_height_m + s * tau) / (s * tau))
 
     def wheel_height_m(self, distance_m: ArrayLike) -> FloatArray:
-        """Wheel height at a distance before the aim point [m] (glide path, then flare)."""
+        """Wheel height at a distance before the aim point [m] (glide path, then flare).
+
+        Parameters
+        ----------
+        distance_m : array_like
+            Distance before the aim point [m].
+        """
         d = np.maximum(np.asarray(distance_m, dtype=float), 0.0)
         lf, tau, s = self.flare_length_m, self.flare_tau_s, self.touchdown_sink_m_s
         flare = ((self.flare_height_m + s * tau) * np.exp(-(lf - d) / (self.speed_m_s * tau))
@@ -262,14 +300,26 @@ class GlideGeometry:
         return np.where(d >= lf, straight, np.maximum(flare, 0.0))
 
     def pitch_rad(self, distance_m: ArrayLike) -> FloatArray:
-        """Body pitch: the approach pitch, ramping to the touchdown pitch in the flare [rad]."""
+        """Body pitch: the approach pitch, ramping to the touchdown pitch in the flare [rad].
+
+        Parameters
+        ----------
+        distance_m : array_like
+            Distance before the aim point [m].
+        """
         d = np.maximum(np.asarray(distance_m, dtype=float), 0.0)
         f = np.clip(1.0 - d / self.flare_length_m, 0.0, 1.0)
         return self.approach_pitch_rad + f * (self.touchdown_pitch_rad - self.approach_pitch_rad)
 
     def crab_fraction(self, distance_m: ArrayLike) -> FloatArray:
         """Share of the approach crab still held: 1 above the decrab height, falling
-        linearly with wheel height to 0 at touchdown [-]."""
+        linearly with wheel height to 0 at touchdown [-].
+
+        Parameters
+        ----------
+        distance_m : array_like
+            Distance before the aim point [m].
+        """
         h = self.wheel_height_m(distance_m)
         return np.clip(h / max(self.decrab_height_m, 1e-9), 0.0, 1.0)
 
@@ -283,6 +333,8 @@ def glide_geometry(profile: str = "autoland-uav", **overrides) -> GlideGeometry:
         Profile name or file.
     **overrides
         Fields of :class:`GlideGeometry` to replace.
+    **overrides
+        Fields of :class:`GlideGeometry` to set instead of the profile's.
     """
     from autoland.flight.profile import load_profile
 
@@ -299,7 +351,15 @@ def glide_geometry(profile: str = "autoland-uav", **overrides) -> GlideGeometry:
 
 
 def default_distances(start_m: float = 2000.0, points: int = 48) -> FloatArray:
-    """Distances to go [m]: geometric from ``start_m`` down to 1 m, then touchdown (0)."""
+    """Distances to go [m]: geometric from ``start_m`` down to 1 m, then touchdown (0).
+
+    Parameters
+    ----------
+    start_m : float
+        First distance to go [m].
+    points : int
+        Number of distances [-].
+    """
     if not start_m > 1.0 or points < 3:
         raise ValueError("start_m must be > 1 m and points ≥ 3")
     return np.concatenate([np.geomspace(start_m, 1.0, points - 1), [0.0]])
@@ -388,7 +448,17 @@ def approach_family(
     corridor: Corridor | None = Corridor(),
 ) -> list[ApproachPath]:
     """The nominal approach and, with a corridor, its offset members: high, low, left, right,
-    crab left, crab right, and (when the corridor has them) nose up/down, roll right/left."""
+    crab left, crab right, and (when the corridor has them) nose up/down, roll right/left.
+
+    Parameters
+    ----------
+    geometry : GlideGeometry, optional
+        Approach figures (the default airframe's).
+    distances_m : array_like, optional
+        Distances to go of the poses [m] (:func:`default_distances`).
+    corridor : Corridor, optional
+        Offsets of the members [deg]; None: the nominal path alone.
+    """
     paths = [glide_path(geometry, distances_m, name="nominal")]
     if corridor is None:
         return paths
@@ -512,7 +582,17 @@ def _number_list(path: Path, key: str, value, n: int | None = None) -> list[floa
 
 @dataclass(frozen=True)
 class PathFile:
-    """A relative path read from TOML: the path and the gates it names."""
+    """A relative path read from TOML: the path and the gates it names.
+
+    Parameters
+    ----------
+    path : ApproachPath
+        The relative path.
+    gate_distances_m : tuple of float
+        Distances to go of its gates [m].
+    description : str
+        One line for tables.
+    """
 
     path: ApproachPath
     gate_distances_m: tuple[float, ...]
@@ -533,6 +613,11 @@ def load_path(file: str | Path) -> PathFile:
         [[waypoint]]
         position_m = [-40.0, -1.0, 0.0]
         ypr_deg = [0.0, 0.0, 0.0]
+
+    Parameters
+    ----------
+    file : str or pathlib.Path
+        The path TOML file (``layout-paths/*.toml``).
 
     Raises
     ------

@@ -36,7 +36,17 @@ def _positive(x: np.ndarray) -> np.ndarray:
 def plot_bounds(evaluations: Sequence[LayoutEvaluation], axes=None, styles=("-", "--", ":")):
     """σ of range, ΔY, ΔZ [m] and of roll, pitch, yaw [deg] against distance to go, the
     family's worst as lines (and the nominal path thin) for each evaluation; gates marked.
-    Returns the figure."""
+    Returns the figure.
+
+    Parameters
+    ----------
+    evaluations : sequence of LayoutEvaluation
+        The layouts' evaluations (the first is the reference).
+    axes : array of matplotlib Axes, optional
+        Six axes to draw on (a new figure's otherwise).
+    styles : sequence of str
+        Line styles of the successive evaluations.
+    """
     plt = _plt()
     if axes is None:
         fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
@@ -74,7 +84,15 @@ def plot_bounds(evaluations: Sequence[LayoutEvaluation], axes=None, styles=("-",
 
 
 def plot_visibility(ev: LayoutEvaluation, ax=None):
-    """Image-centre noise of each beacon along the nominal path [px] (gaps: not visible)."""
+    """Image-centre noise of each beacon along the nominal path [px] (gaps: not visible).
+
+    Parameters
+    ----------
+    ev : LayoutEvaluation
+        The evaluation.
+    ax : matplotlib Axes, optional
+        Axes to draw on (a new figure's otherwise).
+    """
     plt = _plt()
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 4))
@@ -93,7 +111,19 @@ def plot_visibility(ev: LayoutEvaluation, ax=None):
 
 def plot_layout(ev: LayoutEvaluation, axes=None, runway_length_m: float = 600.0,
                 runway_width_m: float = 30.0):
-    """Plan (X, Z) and side (X, Y) views of the beacons, with the runway for runway layouts."""
+    """Plan (X, Z) and side (X, Y) views of the beacons, with the runway for runway layouts.
+
+    Parameters
+    ----------
+    ev : LayoutEvaluation
+        The evaluation.
+    axes : pair of matplotlib Axes, optional
+        Plan and side axes (a new figure's otherwise).
+    runway_length_m : float
+        Runway length drawn [m].
+    runway_width_m : float
+        Runway width drawn [m].
+    """
     plt = _plt()
     if axes is None:
         _, axes = plt.subplots(2, 1, figsize=(7, 5), height_ratios=(2, 1))
@@ -121,7 +151,17 @@ def plot_layout(ev: LayoutEvaluation, axes=None, runway_length_m: float = 600.0,
 def write_evaluation_plots(ev: LayoutEvaluation, out: Path, coverage: bool = True
                            ) -> list[Path]:
     """``bounds.png``, ``visibility.png``, ``layout.png`` and, for runway layouts,
-    ``coverage_vertical.png`` / ``coverage_lateral.png``."""
+    ``coverage_vertical.png`` / ``coverage_lateral.png``.
+
+    Parameters
+    ----------
+    ev : LayoutEvaluation
+        The evaluation.
+    out : pathlib.Path
+        Output folder.
+    coverage : bool
+        Also the coverage heat maps.
+    """
     plt = _plt()
     paths = []
     fig = plot_bounds([ev])
@@ -152,7 +192,13 @@ def write_evaluation_plots(ev: LayoutEvaluation, out: Path, coverage: bool = Tru
 
 def coverage_maps(evaluations: Sequence[LayoutEvaluation]) -> dict:
     """Vertical (σ ΔY) and lateral (σ ΔZ) coverage maps of each evaluation on its nominal
-    path: {plane: [CoverageMap, ...]}."""
+    path: {plane: [CoverageMap, ...]}.
+
+    Parameters
+    ----------
+    evaluations : sequence of LayoutEvaluation
+        The layouts' evaluations (the first is the reference).
+    """
     out: dict[str, list] = {"vertical": [], "lateral": []}
     for ev in evaluations:
         for plane in out:
@@ -164,7 +210,15 @@ def coverage_maps(evaluations: Sequence[LayoutEvaluation]) -> dict:
 
 def write_compare_plots(evaluations: Sequence[LayoutEvaluation], out: Path) -> list[Path]:
     """``compare_bounds.png`` (all layouts on the same axes), ``compare_coverage.png``
-    (coverage maps side by side on one colour scale) and ``compare_layouts.png``."""
+    (coverage maps side by side on one colour scale) and ``compare_layouts.png``.
+
+    Parameters
+    ----------
+    evaluations : sequence of LayoutEvaluation
+        The layouts' evaluations (the first is the reference).
+    out : pathlib.Path
+        Output folder.
+    """
     plt = _plt()
     paths = []
     fig = plot_bounds(evaluations)

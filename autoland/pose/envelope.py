@@ -73,6 +73,13 @@ class Envelope:
 class FrameSet:
     """Synthetic frames with ground truth.
 
+    Parameters
+    ----------
+    beacons_m : array (n, 3)
+        Beacon positions, runway frame [m].
+    camera_matrix : array (3, 3)
+        Camera intrinsics K [px].
+
     Attributes
     ----------
     range_m : ndarray (m,)
@@ -97,7 +104,15 @@ class FrameSet:
         return len(self.range_m)
 
     def noisy(self, noise_px: float, rng: np.random.Generator) -> FloatArray:
-        """Pixels with i.i.d. Gaussian noise of ``noise_px`` [px] per axis added."""
+        """Pixels with i.i.d. Gaussian noise of ``noise_px`` [px] per axis added.
+
+        Parameters
+        ----------
+        noise_px : float
+            Standard deviation per axis [px].
+        rng : numpy.random.Generator
+            Source of the noise.
+        """
         return self.image_px + noise_px * rng.standard_normal(self.image_px.shape)
 
     def slant_range_m(self) -> FloatArray:
@@ -107,7 +122,17 @@ class FrameSet:
 
 def in_image(uv: FloatArray, size_px: tuple[int, int] = IMAGE_SIZE_PX,
              margin_px: float = 2.0) -> NDArray[np.bool_]:
-    """True where every point of a frame lies inside the image (``uv`` (..., n, 2))."""
+    """True where every point of a frame lies inside the image (``uv`` (..., n, 2)).
+
+    Parameters
+    ----------
+    uv : array (..., n, 2)
+        Pixel coordinates [px].
+    size_px : (int, int)
+        Image width and height [px].
+    margin_px : float
+        Margin inside the edges a point must keep [px].
+    """
     ok = (
         (uv[..., 0] >= margin_px) & (uv[..., 0] <= size_px[0] - margin_px)
         & (uv[..., 1] >= margin_px) & (uv[..., 1] <= size_px[1] - margin_px)

@@ -61,7 +61,13 @@ def dcm_batch(ypr_rad: FloatArray) -> FloatArray:
 
 
 def camera_from_runway(ypr_rad: FloatArray) -> FloatArray:
-    """DCM ``v_camera = C @ v_runway`` for camera-FRD yaw/pitch/roll, shape (..., 3, 3)."""
+    """DCM ``v_camera = C @ v_runway`` for camera-FRD yaw/pitch/roll, shape (..., 3, 3).
+
+    Parameters
+    ----------
+    ypr_rad : array (..., 3)
+        Camera yaw, pitch, roll [rad].
+    """
     return _LEFT @ dcm_batch(ypr_rad) @ _RIGHT
 
 
@@ -108,6 +114,13 @@ def camera_points(params: FloatArray, beacons_m: FloatArray) -> FloatArray:
 def image_yz(params: FloatArray, beacons_m: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Normalised image coordinates (y = y'/x', z = z'/x') and depths x'.
 
+    Parameters
+    ----------
+    params : array (..., 6)
+        Camera X, Y, Z [m] and yaw, pitch, roll [rad].
+    beacons_m : array (n, 3)
+        Beacon positions, runway frame [m].
+
     Returns
     -------
     yz : ndarray (..., n, 2)
@@ -125,6 +138,11 @@ def image_yz(params: FloatArray, beacons_m: FloatArray) -> tuple[FloatArray, Flo
 
 def pixel_affine(camera_matrix: FloatArray) -> tuple[FloatArray, FloatArray]:
     """The affine map image (y, z) → pixel (u, v), taken from :func:`frames.image_yz_to_pixel`.
+
+    Parameters
+    ----------
+    camera_matrix : array (3, 3)
+        Camera intrinsics K [px].
 
     Returns
     -------
@@ -145,6 +163,15 @@ def project_pixels(
 ) -> tuple[FloatArray, FloatArray]:
     """Ideal pinhole pixels of the beacons for a stack of parameter sets.
 
+    Parameters
+    ----------
+    params : array (..., 6)
+        Camera X, Y, Z [m] and yaw, pitch, roll [rad].
+    beacons_m : array (n, 3)
+        Beacon positions, runway frame [m].
+    camera_matrix : array (3, 3)
+        Camera intrinsics K [px].
+
     Returns
     -------
     uv : ndarray (..., n, 2)
@@ -160,5 +187,13 @@ def project_pixels(
 
 
 def params_from_pose(position_m: FloatArray, ypr_rad: FloatArray) -> FloatArray:
-    """Stack position [m] and yaw/pitch/roll [rad] into the (..., 6) parameter vector."""
+    """Stack position [m] and yaw/pitch/roll [rad] into the (..., 6) parameter vector.
+
+    Parameters
+    ----------
+    position_m : array (..., 3)
+        Camera position [m].
+    ypr_rad : array (..., 3)
+        Camera yaw, pitch, roll [rad].
+    """
     return np.concatenate([np.asarray(position_m, float), np.asarray(ypr_rad, float)], axis=-1)

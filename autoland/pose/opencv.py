@@ -24,14 +24,30 @@ METHODS = ("P3P", "AP3P", "SQPNP", "ITERATIVE", "EPNP", "IPPE")
 
 
 def is_coplanar(beacons_m: FloatArray, tol_m: float = 1e-6) -> bool:
-    """True if the beacons lie in one plane (within ``tol_m`` [m])."""
+    """True if the beacons lie in one plane (within ``tol_m`` [m]).
+
+    Parameters
+    ----------
+    beacons_m : array (n, 3)
+        Beacon positions, runway frame [m].
+    tol_m : float
+        Largest distance from the best-fit plane [m].
+    """
     b = np.asarray(beacons_m, dtype=float)
     s = np.linalg.svd(b - b.mean(axis=0), compute_uv=False)
     return bool(s[-1] <= tol_m * np.sqrt(len(b)))
 
 
 def applicable(method: str, beacons_m: FloatArray) -> bool:
-    """Whether OpenCV accepts this method for the layout (n and coplanarity)."""
+    """Whether OpenCV accepts this method for the layout (n and coplanarity).
+
+    Parameters
+    ----------
+    method : str
+        OpenCV method name (:data:`METHODS`).
+    beacons_m : array (n, 3)
+        Beacon positions, runway frame [m].
+    """
     n = len(beacons_m)
     if method in ("P3P", "AP3P", "SQPNP", "ITERATIVE"):
         return n >= 3
@@ -43,7 +59,15 @@ def applicable(method: str, beacons_m: FloatArray) -> bool:
 
 
 def pose_from_cv(rvec: FloatArray, tvec: FloatArray) -> FloatArray:
-    """OpenCV (rvec, tvec) → (X, Y, Z [m], yaw, pitch, roll [rad]) of the camera."""
+    """OpenCV (rvec, tvec) → (X, Y, Z [m], yaw, pitch, roll [rad]) of the camera.
+
+    Parameters
+    ----------
+    rvec : array (3,)
+        OpenCV rotation vector [rad].
+    tvec : array (3,)
+        OpenCV translation [m].
+    """
     import cv2
 
     r_cv, _ = cv2.Rodrigues(np.asarray(rvec, dtype=float).reshape(3, 1))
@@ -53,7 +77,13 @@ def pose_from_cv(rvec: FloatArray, tvec: FloatArray) -> FloatArray:
 
 
 def cv_from_pose(params: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """(X, Y, Z, yaw, pitch, roll) → OpenCV (rvec, tvec)."""
+    """(X, Y, Z, yaw, pitch, roll) → OpenCV (rvec, tvec).
+
+    Parameters
+    ----------
+    params : array (6,)
+        Camera X, Y, Z [m] and yaw, pitch, roll [rad].
+    """
     import cv2
 
     c = model.camera_from_runway(np.asarray(params[3:], dtype=float))

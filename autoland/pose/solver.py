@@ -74,7 +74,13 @@ def _chi2_gate(dof: int, probability: float) -> float:
 
 def residual_gate(n_beacons: int) -> float:
     """The residual test's gate on Σ (r/σ)² for a fix from ``n_beacons`` beacons: the
-    χ² quantile at :data:`RESIDUAL_PROBABILITY` with 2n − 6 degrees of freedom (at least 2)."""
+    χ² quantile at :data:`RESIDUAL_PROBABILITY` with 2n − 6 degrees of freedom (at least 2).
+
+    Parameters
+    ----------
+    n_beacons : int
+        Beacons the fix was solved from [-].
+    """
     return _chi2_gate(max(2 * int(n_beacons) - 6, 2), RESIDUAL_PROBABILITY)
 
 
@@ -169,7 +175,43 @@ _new = object.__new__
 
 @dataclass(frozen=True)
 class BatchPoseFix:
-    """Fixes for m frames; the fields of :class:`PoseFix` with a leading axis of length m."""
+    """Fixes for m frames; the fields of :class:`PoseFix` with a leading axis of length m.
+
+    Parameters
+    ----------
+    position_m : array (m, 3)
+        Camera positions [m].
+    ypr_rad : array (m, 3)
+        Camera yaw, pitch, roll [rad].
+    covariance : array (m, 6, 6)
+        Parameter covariances [m², m rad, rad²].
+    valid : array (m,) of bool
+        Fix accepted.
+    reason : array (m,) of str
+        Why not ('' when valid).
+    zero_position_m : array (m, 3)
+        Zero-approximation positions [m].
+    zero_ypr_rad : array (m, 3)
+        Zero-approximation angles [rad].
+    residual_px : array (m,)
+        RMS reprojection residual [px].
+    chi2 : array (m,)
+        Σ (r/σ)² of the residuals [-].
+    condition : array (m,)
+        Condition number of the scaled Jacobian [-].
+    steps : int
+        Newton–Raphson steps taken [-].
+    n_beacons : int
+        Beacons per frame [-].
+    noise_px : float
+        Pixel noise σ assumed [px].
+    camera_from_runway : array (m, 3, 3)
+        Camera DCMs [-].
+    body_position_m : array (m, 3), optional
+        Body reference point when a mount was given [m].
+    body_ypr_rad : array (m, 3), optional
+        Body yaw, pitch, roll when a mount was given [rad].
+    """
 
     position_m: FloatArray
     ypr_rad: FloatArray

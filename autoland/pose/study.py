@@ -48,7 +48,19 @@ COLUMNS = (
 
 @dataclass
 class StudyResult:
-    """Rows of the study table (one dict per range) and the settings used."""
+    """Rows of the study table (one dict per range) and the settings used.
+
+    Parameters
+    ----------
+    rows : list of dict
+        One row per range (errors against the CRLB).
+    layout : str
+        Constellation name.
+    noise_px : float
+        Pixel noise σ [px].
+    n_beacons : int
+        Beacons in the layout [-].
+    """
 
     rows: list[dict]
     layout: str
@@ -178,7 +190,15 @@ def run_study(
 
 
 def write_outputs(result: StudyResult, out_dir: Path) -> list[Path]:
-    """Write ``pose_study.txt``, ``pose_study.csv`` and two PNG plots into ``out_dir``."""
+    """Write ``pose_study.txt``, ``pose_study.csv`` and two PNG plots into ``out_dir``.
+
+    Parameters
+    ----------
+    result : StudyResult
+        The study.
+    out_dir : pathlib.Path
+        Output folder (created).
+    """
     import matplotlib
 
     matplotlib.use("Agg")

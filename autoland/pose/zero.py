@@ -65,7 +65,15 @@ def _layout_tables(beacons_key: bytes, n: int) -> tuple[np.ndarray, np.ndarray, 
 
 
 def layout_is_collinear(beacons_m: FloatArray, tol: float = 1e-9) -> bool:
-    """True if the beacons lie on one line (or coincide): no pose can be solved from them."""
+    """True if the beacons lie on one line (or coincide): no pose can be solved from them.
+
+    Parameters
+    ----------
+    beacons_m : array (n, 3)
+        Beacon positions, runway frame [m].
+    tol : float
+        Relative tolerance on the second singular value [-].
+    """
     b = np.asarray(beacons_m, dtype=float)
     if len(b) < 2:
         return True
@@ -74,7 +82,13 @@ def layout_is_collinear(beacons_m: FloatArray, tol: float = 1e-9) -> bool:
 
 
 def bearings(yz: FloatArray) -> FloatArray:
-    """Unit line-of-sight vectors in the camera frame from image (y, z), shape (..., n, 3)."""
+    """Unit line-of-sight vectors in the camera frame from image (y, z), shape (..., n, 3).
+
+    Parameters
+    ----------
+    yz : array (..., n, 2)
+        Image coordinates in focal-length units [-].
+    """
     u = np.concatenate([np.ones(yz.shape[:-1] + (1,)), yz], axis=-1)
     return u / np.linalg.norm(u, axis=-1, keepdims=True)
 

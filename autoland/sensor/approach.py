@@ -49,12 +49,28 @@ class GlidePath:
             raise ValueError("glide_deg must be in (0, 45)")
 
     def height_m(self, distance_m: float) -> float:
-        """Glide-path height at a distance before the aim point (touchdown height past it) [m]."""
+        """Glide-path height at a distance before the aim point (touchdown height past it) [m].
+
+        Parameters
+        ----------
+        distance_m : float
+            Distance before the aim point [m].
+        """
         return self.touchdown_height_m + max(distance_m, 0.0) * np.tan(np.radians(self.glide_deg))
 
     def body_position(self, distance_m: float, height_m: float | None = None,
                       lateral_m: float = 0.0) -> np.ndarray:
-        """Body reference point, runway frame [m]."""
+        """Body reference point, runway frame [m].
+
+        Parameters
+        ----------
+        distance_m : float
+            Distance before the aim point [m].
+        height_m : float, optional
+            Height [m] (the glide path's by default).
+        lateral_m : float
+            Lateral offset Z [m].
+        """
         h = self.height_m(distance_m) if height_m is None else float(height_m)
         return np.array([self.aim_x_m - distance_m, h, lateral_m])
 

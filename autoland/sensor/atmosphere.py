@@ -137,7 +137,13 @@ def fog_extinction(
 
 
 def rain_extinction(rain_mm_h: float) -> float:
-    """Rain extinction, 1.076 R^0.67 dB/km (R rain rate [mm/h]); returns σ [1/m]."""
+    """Rain extinction, 1.076 R^0.67 dB/km (R rain rate [mm/h]); returns σ [1/m].
+
+    Parameters
+    ----------
+    rain_mm_h : float
+        Rain rate [mm/h].
+    """
     if rain_mm_h < 0:
         raise ValueError("rain rate must be >= 0 mm/h")
     return 1.076 * rain_mm_h**0.67 / DB_PER_NEPER / 1000.0
@@ -147,6 +153,13 @@ def snow_extinction(snow_mm_h: float, snow_type: str = "wet") -> float:
     """Snow extinction at 1550 nm (S melted-water rate [mm/h]); returns σ [1/m].
 
     Wet snow 3.94 S^0.72 dB/km, dry snow 5.58 S^1.38 dB/km.
+
+    Parameters
+    ----------
+    snow_mm_h : float
+        Melted-water snowfall rate [mm/h].
+    snow_type : str
+        ``wet`` or ``dry``.
     """
     if snow_mm_h < 0:
         raise ValueError("snow rate must be >= 0 mm/h")
@@ -160,7 +173,13 @@ def snow_extinction(snow_mm_h: float, snow_type: str = "wet") -> float:
 
 
 def db_per_km(sigma_per_m: ArrayLike) -> FloatArray:
-    """Convert an extinction coefficient [1/m] to specific attenuation [dB/km]."""
+    """Convert an extinction coefficient [1/m] to specific attenuation [dB/km].
+
+    Parameters
+    ----------
+    sigma_per_m : array_like
+        Extinction coefficient [1/m].
+    """
     return np.asarray(sigma_per_m, dtype=float) * 1000.0 * DB_PER_NEPER
 
 
@@ -210,7 +229,13 @@ class AtmosphereOptics:
         snow_extinction(self.snow_mm_h, self.snow_type)
 
     def extinction_per_m(self, wavelength_m: float = 1.55e-6) -> float:
-        """Total extinction coefficient (fog/haze + rain + snow) [1/m]."""
+        """Total extinction coefficient (fog/haze + rain + snow) [1/m].
+
+        Parameters
+        ----------
+        wavelength_m : float
+            Wavelength [m].
+        """
         fog = float(
             fog_extinction(self.visibility_m, wavelength_m, self.model, self.visibility_definition)
         )
@@ -218,7 +243,15 @@ class AtmosphereOptics:
         return fog + rain + snow_extinction(self.snow_mm_h, self.snow_type)
 
     def transmittance(self, range_m: ArrayLike, wavelength_m: float = 1.55e-6) -> FloatArray:
-        """Beer–Lambert transmittance exp(−σR) over a path of length ``range_m`` [m]."""
+        """Beer–Lambert transmittance exp(−σR) over a path of length ``range_m`` [m].
+
+        Parameters
+        ----------
+        range_m : array_like
+            Path length [m].
+        wavelength_m : float
+            Wavelength [m].
+        """
         sigma = self.extinction_per_m(wavelength_m)
         r = np.asarray(range_m, dtype=float)
         if np.isinf(sigma):
@@ -233,7 +266,13 @@ class AtmosphereOptics:
         return True
 
     def describe(self, wavelength_m: float = 1.55e-6) -> str:
-        """One line naming the model, the visibility definition and the result."""
+        """One line naming the model, the visibility definition and the result.
+
+        Parameters
+        ----------
+        wavelength_m : float
+            Wavelength [m].
+        """
         sigma = self.extinction_per_m(wavelength_m)
         text = (
             f"V={self.visibility_m:g} m ({self.visibility_definition}), model {self.model}: "

@@ -106,6 +106,8 @@ class Camera:
         Fraction of pixels with a dark current far above the mean [-].
     hot_pixel_factor : float
         Median multiplier of a hot pixel's dark current (log-normal, factor-of-3 spread) [-].
+    notes : str
+        Where the figures come from.
     """
 
     name: str = "swir-640"
@@ -188,7 +190,13 @@ class Camera:
         return self._dist.copy()
 
     def distort(self, uv_ideal_px: ArrayLike) -> FloatArray:
-        """Apply the OpenCV lens model to ideal pinhole pixels (n, 2) [px] -> [px]."""
+        """Apply the OpenCV lens model to ideal pinhole pixels (n, 2) [px] -> [px].
+
+        Parameters
+        ----------
+        uv_ideal_px : array (n, 2)
+            Ideal pinhole pixel coordinates [px].
+        """
         uv = np.asarray(uv_ideal_px, dtype=float)
         k1, k2, p1, p2, k3 = self.distortion
         if not any(self.distortion):
@@ -203,7 +211,13 @@ class Camera:
         return image_yz_to_pixel(np.stack([-yd, xd], axis=-1), k)
 
     def undistort(self, uv_px: ArrayLike) -> FloatArray:
-        """Inverse of :meth:`distort` (OpenCV's iterative undistortPoints) [px] -> [px]."""
+        """Inverse of :meth:`distort` (OpenCV's iterative undistortPoints) [px] -> [px].
+
+        Parameters
+        ----------
+        uv_px : array (n, 2)
+            Pixel coordinates [px].
+        """
         uv = np.asarray(uv_px, dtype=float)
         if not any(self.distortion) or uv.size == 0:
             return uv.copy()
@@ -221,6 +235,13 @@ class Camera:
         self, points_m: ArrayLike, pose: CameraPose
     ) -> tuple[FloatArray, FloatArray, NDArray]:
         """Project runway-frame points through the lens.
+
+        Parameters
+        ----------
+        points_m : array (n, 3)
+            Points in the runway frame [m].
+        pose : CameraPose
+            Camera position [m] and orientation in the runway frame.
 
         Returns
         -------
@@ -245,7 +266,15 @@ class Camera:
 
     def in_image(self, uv_px: ArrayLike, margin_px: float = 0.0) -> NDArray[np.bool_]:
         """True where pixel coordinates lie on the sensor (widened by ``margin_px``); False
-        for NaN."""
+        for NaN.
+
+        Parameters
+        ----------
+        uv_px : array (n, 2)
+            Pixel coordinates [px].
+        margin_px : float
+            Widening of the sensor's edges [px] (negative: keep inside).
+        """
         uv = np.asarray(uv_px, dtype=float)
         u, v = uv[..., 0], uv[..., 1]
         lo = -0.5 - margin_px
@@ -253,7 +282,13 @@ class Camera:
                 & (v >= lo) & (v <= self.height_px - 0.5 + margin_px))
 
     def pixel_rays(self, uv_px: ArrayLike) -> FloatArray:
-        """Unit line-of-sight vectors (camera frame X', Y', Z') of pixel positions (n, 2)."""
+        """Unit line-of-sight vectors (camera frame X', Y', Z') of pixel positions (n, 2).
+
+        Parameters
+        ----------
+        uv_px : array (n, 2)
+            Pixel coordinates [px].
+        """
         uv = np.asarray(uv_px, dtype=float).reshape(-1, 2)
         yz = pixel_to_image_yz(self.undistort(uv), self._matrix)
         rays = np.empty((len(uv), 3))
@@ -332,7 +367,13 @@ class Camera:
         return float(g * g)
 
     def filter_band_m(self, field_angle_rad: ArrayLike = 0.0) -> tuple[FloatArray, FloatArray]:
-        """Passband edges (low, high) [m] at an angle of incidence [rad]."""
+        """Passband edges (low, high) [m] at an angle of incidence [rad].
+
+        Parameters
+        ----------
+        field_angle_rad : array_like
+            Angle of incidence on the filter [rad].
+        """
         theta = np.asarray(field_angle_rad, dtype=float)
         shift = np.sqrt(1.0 - np.sin(theta) ** 2 / self.filter_effective_index**2)
         centre = self.filter_center_m * shift
@@ -344,7 +385,13 @@ class Camera:
         return self.filter_peak_transmission * self.filter_fwhm_m * 1e9
 
     def replace(self, **changes) -> Camera:
-        """Copy with some fields changed."""
+        """Copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            Fields and their new values (SI, as the fields).
+        """
         return dataclasses.replace(self, **changes)
 
 
@@ -364,7 +411,13 @@ CAMERA_PRESETS: dict[str, Camera] = {"swir-640": SWIR_640}
 
 
 def camera_preset(name: str) -> Camera:
-    """Camera by preset name (``swir-640``)."""
+    """Camera by preset name (``swir-640``).
+
+    Parameters
+    ----------
+    name : str
+        Preset name (``swir-640``).
+    """
     if name not in CAMERA_PRESETS:
         raise ValueError(f"camera {name!r}: expected one of {sorted(CAMERA_PRESETS)}")
     return CAMERA_PRESETS[name]

@@ -225,7 +225,13 @@ class AutoExposure:
 
     # -- control ----------------------------------------------------------------------------
     def next_exposure(self, metering: Metering) -> float:
-        """The exposure the control law sets after a metering [s] (does not change state)."""
+        """The exposure the control law sets after a metering [s] (does not change state).
+
+        Parameters
+        ----------
+        metering : Metering
+            The last frame's metering (:meth:`meter`).
+        """
         fw = self.camera.full_well_e
         factor = self.max_increase
         if np.isfinite(metering.peak_e) and metering.peak_e > 0:
@@ -239,7 +245,15 @@ class AutoExposure:
         return self._bounded(metering.exposure_s * factor)
 
     def update(self, frame, detections=None) -> float:
-        """Meter a frame and set the exposure of the next one; returns it [s]."""
+        """Meter a frame and set the exposure of the next one; returns it [s].
+
+        Parameters
+        ----------
+        frame : autoland.sensor.photomatrix.Frame
+            The frame just read out.
+        detections : autoland.vision.detector.Detections, optional
+            The detector's findings on it (see :meth:`meter`).
+        """
         self.last = self.meter(frame, detections)
         self.exposure_s = self.next_exposure(self.last)
         return self.exposure_s

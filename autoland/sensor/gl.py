@@ -218,6 +218,11 @@ class SceneRenderer:
 
         The last pose's result is cached, so :meth:`background_rate` and :meth:`occluded`
         of one pose render once.
+
+        Parameters
+        ----------
+        pose : CameraPose
+            Camera position [m] and orientation in the runway frame.
         """
         key = (pose.position_m.tobytes(), pose.camera_from_runway.tobytes())
         if getattr(self, "_cache_key", None) == key:
@@ -230,7 +235,13 @@ class SceneRenderer:
         return self._cache
 
     def render_visible(self, pose: CameraPose) -> NDArray[np.uint8]:
-        """Lit colour view of the scene with the beacons (ideal pinhole), (h, w, 3) uint8."""
+        """Lit colour view of the scene with the beacons (ideal pinhole), (h, w, 3) uint8.
+
+        Parameters
+        ----------
+        pose : CameraPose
+            Camera position [m] and orientation in the runway frame.
+        """
         if self._lit is None:
             self._lit = self._build(visible=True)
         self._lit.set_pose(self._lit.camera_node, self._gl_pose(pose))
@@ -238,7 +249,15 @@ class SceneRenderer:
         return colour
 
     def background_rate(self, pm, pose: CameraPose) -> NDArray[np.float32]:
-        """Scene background rate on the sensor grid [e⁻/s] for a photomatrix's conditions."""
+        """Scene background rate on the sensor grid [e⁻/s] for a photomatrix's conditions.
+
+        Parameters
+        ----------
+        pm : Photomatrix
+            The photomatrix (camera, atmosphere, illumination, beacons).
+        pose : CameraPose
+            Camera position [m] and orientation in the runway frame.
+        """
         import cv2
 
         rho, depth = self.render(pose)
@@ -262,7 +281,15 @@ class SceneRenderer:
                          borderMode=cv2.BORDER_REPLICATE)
 
     def occluded(self, pose: CameraPose, margin_m: float = 1.0) -> NDArray[np.bool_]:
-        """Beacons hidden behind rendered geometry (depth test at their ideal pixel)."""
+        """Beacons hidden behind rendered geometry (depth test at their ideal pixel).
+
+        Parameters
+        ----------
+        pose : CameraPose
+            Camera position [m] and orientation in the runway frame.
+        margin_m : float
+            Depth margin before a beacon counts as hidden [m].
+        """
         _, depth = self.render(pose)
         pos = self.constellation.positions_m
         uv, in_front = project_points(pos, pose, self.camera.camera_matrix())

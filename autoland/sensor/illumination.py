@@ -48,13 +48,25 @@ REFLECTANCE = {
 
 
 def air_mass(sun_elevation_deg: float) -> float:
-    """Kasten–Young (1989) relative optical air mass at a solar elevation h [deg] (> 0)."""
+    """Kasten–Young (1989) relative optical air mass at a solar elevation h [deg] (> 0).
+
+    Parameters
+    ----------
+    sun_elevation_deg : float
+        Solar elevation [deg].
+    """
     zenith = 90.0 - sun_elevation_deg
     return 1.0 / (np.cos(np.radians(zenith)) + 0.50572 * (96.07995 - zenith) ** -1.6364)
 
 
 def horizontal_irradiance(sun_elevation_deg: float) -> float:
-    """Horizontal spectral irradiance near 1550 nm [W m⁻² nm⁻¹] at solar elevation h [deg]."""
+    """Horizontal spectral irradiance near 1550 nm [W m⁻² nm⁻¹] at solar elevation h [deg].
+
+    Parameters
+    ----------
+    sun_elevation_deg : float
+        Solar elevation [deg].
+    """
     h = float(sun_elevation_deg)
     if h > 0.0:
         e_dn = SOLAR_E0_W_M2_NM * np.exp(-TAU0_1550 * air_mass(h))
@@ -105,7 +117,19 @@ class Illumination:
         runway_reflectance: float = REFLECTANCE["concrete"],
         name: str | None = None,
     ) -> Illumination:
-        """Illumination for a solar elevation [deg] (negative: twilight or night)."""
+        """Illumination for a solar elevation [deg] (negative: twilight or night).
+
+        Parameters
+        ----------
+        sun_elevation_deg : float
+            Solar elevation [deg] (negative: twilight or night).
+        ground_reflectance : float
+            Reflectance of the terrain at 1.55 µm [-].
+        runway_reflectance : float
+            Reflectance of the runway surface [-].
+        name : str, optional
+            Label (derived from the elevation by default).
+        """
         return cls(
             name=name or f"sun {sun_elevation_deg:g} deg",
             irradiance_w_m2_nm=horizontal_irradiance(sun_elevation_deg),
@@ -116,14 +140,26 @@ class Illumination:
 
     @classmethod
     def preset(cls, name: str) -> Illumination:
-        """``day`` (sun 45°), ``dusk`` (sun −3°) or ``night`` (airglow only)."""
+        """``day`` (sun 45°), ``dusk`` (sun −3°) or ``night`` (airglow only).
+
+        Parameters
+        ----------
+        name : str
+            ``day``, ``dusk`` or ``night``.
+        """
         elevations = {"day": 45.0, "dusk": -3.0, "night": -30.0}
         if name not in elevations:
             raise ValueError(f"illumination {name!r}: expected one of {sorted(elevations)}")
         return cls.from_sun(elevations[name], name=name)
 
     def ground_radiance(self, reflectance: float | None = None) -> float:
-        """Spectral radiance of Lambertian ground, ρ E_h / π [W m⁻² sr⁻¹ nm⁻¹]."""
+        """Spectral radiance of Lambertian ground, ρ E_h / π [W m⁻² sr⁻¹ nm⁻¹].
+
+        Parameters
+        ----------
+        reflectance : float, optional
+            Reflectance [-] (the ground's by default).
+        """
         rho = self.ground_reflectance if reflectance is None else reflectance
         return rho * self.irradiance_w_m2_nm / np.pi
 

@@ -130,6 +130,11 @@ class BeaconSignals:
 class Frame:
     """One exposure: the pixel windows read out, and the truth that made them.
 
+    Parameters
+    ----------
+    distractor_uv_px : array (n, 2)
+        Pixel positions of the distractor lights rendered [px].
+
     Attributes
     ----------
     windows : ndarray (k, h, w) of uint16
@@ -324,7 +329,13 @@ class Photomatrix:
         return np.array([e.power_w for e in self.emitters])
 
     def set_power(self, power_w: float | Sequence[float]) -> None:
-        """Set beacon optical power [W], one value for all or one per beacon."""
+        """Set beacon optical power [W], one value for all or one per beacon.
+
+        Parameters
+        ----------
+        power_w : float or sequence of float
+            Optical power [W], one for all or one per beacon.
+        """
         p = np.broadcast_to(np.asarray(power_w, dtype=float), (len(self.emitters),))
         if np.any(~np.isfinite(p)) or np.any(p < 0):
             raise ValueError("beacon power must be finite and >= 0 W")
@@ -415,7 +426,15 @@ class Photomatrix:
 
     # -- radiometric core -------------------------------------------------------------------
     def background_rate_at(self, pose: CameraPose, rays_camera: ArrayLike) -> FloatArray:
-        """Scene background electron rate per pixel along camera-frame rays (n, 3) [e⁻/s]."""
+        """Scene background electron rate per pixel along camera-frame rays (n, 3) [e⁻/s].
+
+        Parameters
+        ----------
+        pose : CameraPose
+            Camera position [m] and orientation in the runway frame.
+        rays_camera : array (n, 3)
+            Lines of sight in the camera frame [-].
+        """
         rays = np.asarray(rays_camera, dtype=float)
         cos_f = rays[..., 0] / np.sqrt(np.einsum("...i,...i->...", rays, rays))
         return self._background_rate(pose, rays, np.clip(cos_f, -1.0, 1.0) ** 4)
@@ -509,7 +528,13 @@ class Photomatrix:
         return sig, extra_bg
 
     def background_rate_map(self, pose: CameraPose) -> NDArray[np.float32]:
-        """Full-sensor scene background rate [e⁻/s], from a coarse grid (8 px) interpolated."""
+        """Full-sensor scene background rate [e⁻/s], from a coarse grid (8 px) interpolated.
+
+        Parameters
+        ----------
+        pose : CameraPose
+            Camera position [m] and orientation in the runway frame.
+        """
         cam = self.camera
         rays, cos4 = self._coarse_rays()
         grid = self._background_rate(pose, rays, cos4).astype(np.float32)
@@ -545,6 +570,17 @@ class Photomatrix:
         exposure loop, for studies over poses that are not flown (acquisition range, the
         power law). A camera in the loop meters its frames instead:
         :class:`autoland.sensor.exposure.AutoExposure`.
+
+        Parameters
+        ----------
+        pose : CameraPose
+            Camera position [m] and orientation in the runway frame.
+        time_s : float
+            Time [s] (modulated beacons).
+        background_fill : float
+            Largest background as a fraction of the full well [-].
+        peak_fill : float
+            Largest beacon peak as a fraction of the full well [-].
         """
         cam = self.camera
         dark = cam.dark_current_at_temperature_e_s

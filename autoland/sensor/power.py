@@ -52,7 +52,15 @@ def _snr_terms(pm: Photomatrix, distance_m: float, glide: GlidePath,
 
 
 def required_signal_e(snr: float, noise_e2: np.ndarray) -> np.ndarray:
-    """Signal that gives integrated SNR ``snr`` over a noise term N [e⁻²]: solves S² = k²(S+N)."""
+    """Signal that gives integrated SNR ``snr`` over a noise term N [e⁻²]: solves S² = k²(S+N).
+
+    Parameters
+    ----------
+    snr : float
+        Required integrated SNR k [-].
+    noise_e2 : ndarray
+        Noise term N [e⁻²].
+    """
     k2 = snr * snr
     return 0.5 * (k2 + np.sqrt(k2 * k2 + 4.0 * k2 * np.asarray(noise_e2, dtype=float)))
 
@@ -164,12 +172,26 @@ class PowerLaw:
                 raise ValueError(f"{key} must be > 0")
 
     def eye_safe_power_w(self, pm: Photomatrix) -> float:
-        """Power at which the most concentrated beam reaches the eye-safety intensity [W]."""
+        """Power at which the most concentrated beam reaches the eye-safety intensity [W].
+
+        Parameters
+        ----------
+        pm : Photomatrix
+            The photomatrix (camera, atmosphere, illumination, beacons).
+        """
         peak = max(e.peak_intensity_per_w for e in pm.emitters)
         return self.eye_safe_intensity_w_sr / peak
 
     def decide(self, pm: Photomatrix, glide: GlidePath | None = None) -> PowerDecision:
-        """Power for the photomatrix's atmosphere and illumination (does not change ``pm``)."""
+        """Power for the photomatrix's atmosphere and illumination (does not change ``pm``).
+
+        Parameters
+        ----------
+        pm : Photomatrix
+            The photomatrix (camera, atmosphere, illumination, beacons).
+        glide : GlidePath, optional
+            The approach the acquisition range is measured along (the default glide path).
+        """
         glide = glide or GlidePath()
         saved = pm.powers_w
         try:

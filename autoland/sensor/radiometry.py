@@ -41,7 +41,13 @@ FWHM_PER_SIGMA = 2.0 * np.sqrt(2.0 * np.log(2.0))
 
 
 def photon_energy_j(wavelength_m: float) -> float:
-    """Photon energy h c / λ [J]."""
+    """Photon energy h c / λ [J].
+
+    Parameters
+    ----------
+    wavelength_m : float
+        Wavelength [m].
+    """
     return PLANCK_J_S * LIGHT_SPEED_M_S / wavelength_m
 
 
@@ -106,7 +112,15 @@ class Emitter:
 
     @classmethod
     def from_beacon(cls, beacon: Beacon, **overrides) -> Emitter:
-        """Build from a constellation beacon's optional radiometric fields."""
+        """Build from a constellation beacon's optional radiometric fields.
+
+        Parameters
+        ----------
+        beacon : Beacon
+            A constellation beacon.
+        **overrides
+            Emitter fields to set instead of the beacon's (SI).
+        """
         p = dict(beacon.properties)
         source = p.get("source", "laser-diode")
         if source not in SOURCES:
@@ -144,7 +158,13 @@ class Emitter:
         return 1.0 / _gaussian_beam_norm(float(s))
 
     def intensity_per_w(self, directions: ArrayLike) -> FloatArray:
-        """Radiant intensity per watt toward unit directions (n, 3) in the runway frame [sr⁻¹]."""
+        """Radiant intensity per watt toward unit directions (n, 3) in the runway frame [sr⁻¹].
+
+        Parameters
+        ----------
+        directions : array (n, 3)
+            Unit directions, runway frame [-].
+        """
         d = np.atleast_2d(np.asarray(directions, dtype=float))
         cos_t = np.clip(d @ self.axis, -1.0, 1.0)
         if self.pattern == "lambertian":
@@ -158,6 +178,13 @@ class Emitter:
 
         Gaussian emission spectrum against a top-hat passband, which blue-shifts with the
         angle of incidence (the field angle).
+
+        Parameters
+        ----------
+        camera : Camera
+            The camera (its filter).
+        field_angle_rad : array_like
+            Angle of incidence on the filter [rad].
         """
         lo, hi = camera.filter_band_m(field_angle_rad)
         s = self.spectral_width_m / FWHM_PER_SIGMA
@@ -166,7 +193,15 @@ class Emitter:
 
 
 def electrons_per_joule(camera: Camera, wavelength_m: float) -> float:
-    """Detected electrons per joule entering the pupil, τ_optics QE / (h c / λ) [e⁻/J]."""
+    """Detected electrons per joule entering the pupil, τ_optics QE / (h c / λ) [e⁻/J].
+
+    Parameters
+    ----------
+    camera : Camera
+        The camera (optics transmission, QE).
+    wavelength_m : float
+        Wavelength [m].
+    """
     return camera.optics_transmission * camera.quantum_efficiency / photon_energy_j(wavelength_m)
 
 

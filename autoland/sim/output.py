@@ -29,7 +29,13 @@ def _jsonable(value):
 
 
 def summary_dict(result: RunResult) -> dict:
-    """The summary with plain JSON types (NaN becomes null)."""
+    """The summary with plain JSON types (NaN becomes null).
+
+    Parameters
+    ----------
+    result : RunResult
+        The run.
+    """
     return _jsonable(result.summary)
 
 
@@ -40,7 +46,17 @@ def _atomic_write(path: Path, data: bytes) -> None:
 
 
 def write_run(result: RunResult, out_dir: str | Path, plot: bool = True) -> dict[str, Path]:
-    """Write ``summary.json``, ``timeseries.parquet`` and ``approach.png`` into ``out_dir``."""
+    """Write ``summary.json``, ``timeseries.parquet`` and ``approach.png`` into ``out_dir``.
+
+    Parameters
+    ----------
+    result : RunResult
+        The run.
+    out_dir : str or pathlib.Path
+        Output folder (created).
+    plot : bool
+        Also ``approach.png``.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = {"summary": out / "summary.json"}
@@ -79,7 +95,15 @@ _STAGE_COLOURS = {
 
 
 def plot_approach(result: RunResult, path: str | Path) -> None:
-    """Side and top views along the approach: ΔY and ΔZ, stage bands, touchdown point."""
+    """Side and top views along the approach: ΔY and ΔZ, stage bands, touchdown point.
+
+    Parameters
+    ----------
+    result : RunResult
+        The run.
+    path : str or pathlib.Path
+        PNG file to write.
+    """
     import matplotlib
 
     matplotlib.use("Agg")

@@ -79,6 +79,23 @@ class Recorder:
         self._rows: list[tuple] = []
 
     def add(self, s, nav, controller, u, gust, gust_rates) -> None:
+        """Append one controller tick's row.
+
+        Parameters
+        ----------
+        s : State
+            Truth state.
+        nav : autoland.nav.base.NavEstimate
+            The navigator's estimate.
+        controller : LandingController
+            The controller (its commands and deviations).
+        u : Controls
+            The controls applied [-].
+        gust : array (3,)
+            Gust velocity, runway frame [m/s].
+        gust_rates : array (3,), optional
+            Rotational gust p, q, r [rad/s].
+        """
         c, d = controller.cmd, controller.dev
         gr = gust_rates if gust_rates is not None else (0.0, 0.0, 0.0)
         self._rows.append(

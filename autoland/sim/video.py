@@ -118,7 +118,13 @@ def check_video_path(path: str | os.PathLike, will_create: tuple = ()) -> Path:
 
 
 def check_fps(fps: float) -> float:
-    """Video frame rate [frames/s], 0.1 to 60."""
+    """Video frame rate [frames/s], 0.1 to 60.
+
+    Parameters
+    ----------
+    fps : float
+        Frame rate [frames/s].
+    """
     if not (math.isfinite(fps) and 0.1 <= fps <= 60.0):
         raise VideoError(f"{fps} frames/s: expected 0.1 to 60")
     return float(fps)
@@ -130,6 +136,13 @@ def video_rng(seed: int, run_index: int | None = None) -> np.random.Generator:
     ``SeedSequence(entropy, spawn_key=(*run_key, VIDEO_STREAM_KEY))``, beside the run's module
     streams (``(*run_key, i)``, :func:`autoland.rng.module_rngs`), which it neither draws from
     nor shifts.
+
+    Parameters
+    ----------
+    seed : int
+        The run's seed (or its campaign's).
+    run_index : int, optional
+        The run's index in its campaign.
     """
     seq = run_seed_sequence(seed, run_index)
     child = np.random.SeedSequence(seq.entropy, spawn_key=(*seq.spawn_key, VIDEO_STREAM_KEY))
@@ -141,6 +154,13 @@ def frame_times(series: dict, fps: float) -> NDArray[np.float64]:
 
     ``floor(duration × fps) + 1`` frames, so a video lasts the run's duration to within one
     frame.
+
+    Parameters
+    ----------
+    series : dict
+        The run's time series (``t_s`` [s]).
+    fps : float
+        Frame rate [frames/s].
     """
     t = np.asarray(series.get("t_s", ()), dtype=float)
     if t.size == 0:
@@ -278,7 +298,15 @@ def overlay_at(result, t_s: float) -> FrameOverlay:
 
 
 def body_pose_at(series: dict, row: int) -> tuple[NDArray, NDArray]:
-    """Truth body position [m] and yaw/pitch/roll [rad] at a series row."""
+    """Truth body position [m] and yaw/pitch/roll [rad] at a series row.
+
+    Parameters
+    ----------
+    series : dict
+        The run's time series (truth columns).
+    row : int
+        Row index.
+    """
     pos = np.array([series["x_m"][row], series["y_m"][row], series["z_m"][row]], dtype=float)
     ypr = np.radians([series["yaw_deg"][row], series["pitch_deg"][row],
                       series["roll_deg"][row]])
@@ -290,6 +318,13 @@ def log_stretch(image_e: NDArray, knee_e: float) -> NDArray[np.float32]:
 
     v = log(1 + (x − lo)/k) / log(1 + (hi − lo)/k), with the knee k at the noise level so that
     noise takes the bottom of the range and bright detail keeps its contrast.
+
+    Parameters
+    ----------
+    image_e : ndarray
+        Image [e⁻].
+    knee_e : float
+        Knee k of the stretch [e⁻].
     """
     x = np.asarray(image_e, dtype=np.float32)
     lo = float(np.percentile(x, 1.0))
@@ -372,7 +407,25 @@ class VideoFrame:
 
 @dataclass(frozen=True)
 class VideoInfo:
-    """What was written."""
+    """What was written.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        File written.
+    n_frames : int
+        Frames written [-].
+    fps : float
+        Frame rate [frames/s].
+    width_px : int
+        Frame width [px].
+    height_px : int
+        Frame height [px].
+    visible_panel : bool
+        Whether the rendered visible panel is in it.
+    size_bytes : int
+        File size [bytes].
+    """
 
     path: Path
     n_frames: int
@@ -585,7 +638,13 @@ class ApproachVideo:
             cv2.putText(img, t, (x0 + 4, y), font, fs, colour, th, cv2.LINE_AA)
 
     def render_frame(self, t_s: float) -> VideoFrame:
-        """Render the video frame at ``t_s`` [s] (the truth at the nearest recorded tick)."""
+        """Render the video frame at ``t_s`` [s] (the truth at the nearest recorded tick).
+
+        Parameters
+        ----------
+        t_s : float
+            Time in the run [s].
+        """
         import cv2
 
         ov = overlay_at(self.result, t_s)
@@ -743,7 +802,15 @@ def render_video(result, scenario, path: str | os.PathLike, fps: float = DEFAULT
 
 
 def video_frame_count(result, fps: float) -> int:
-    """Frames :func:`render_video` writes for a run at ``fps`` (1 for a still)."""
+    """Frames :func:`render_video` writes for a run at ``fps`` (1 for a still).
+
+    Parameters
+    ----------
+    result : RunResult
+        The run.
+    fps : float
+        Frame rate [frames/s].
+    """
     return len(frame_times(result.series, fps))
 
 
@@ -754,6 +821,19 @@ def render_video_cli(result, scenario, path: str | os.PathLike, fps: float,
 
     A run without a time series (it failed before flying) or a writer that will not open is
     reported on stderr and returns None; the run's own exit status is left alone.
+
+    Parameters
+    ----------
+    result : RunResult
+        The run.
+    scenario : Scenario
+        The run's scenario.
+    path : str or os.PathLike
+        Output file (``.mp4``, ``.avi`` or ``.png``).
+    fps : float
+        Frame rate [frames/s].
+    quiet : bool
+        No progress bar.
     """
     import sys
 

@@ -93,7 +93,33 @@ class VisionConfig:
 
 @dataclass
 class VisionResult:
-    """One camera frame's outcome."""
+    """One camera frame's outcome.
+
+    Parameters
+    ----------
+    t_s : float
+        Time of the frame [s].
+    mode : str
+        ``acquisition`` or ``tracking``.
+    n_found : int
+        Beacons found [-].
+    has_fix : bool
+        Whether a pose was solved.
+    reason : str
+        Why not ('' with a fix).
+    body_position_m : array (3,), optional
+        Body reference point of the fix, runway frame [m].
+    body_ypr_rad : array (3,), optional
+        Body yaw, pitch, roll of the fix [rad].
+    covariance : array (6, 6), optional
+        Covariance of the body fix [m², m rad, rad²].
+    extras : dict
+        Diagnostics of the frame.
+    beacon_ids : tuple of str
+        Ids of the beacons the pose was solved from.
+    uv_px : array (n, 2), optional
+        Their measured centres, as the solver received them [px].
+    """
 
     t_s: float
     mode: str
@@ -242,6 +268,13 @@ class VisionPipeline:
         return max(self.config.noise_floor_px, float(worst))
 
     def due(self, t_s: float) -> bool:
+        """Whether a camera frame is due at ``t_s``.
+
+        Parameters
+        ----------
+        t_s : float
+            Simulation time [s].
+        """
         return t_s + 1e-9 >= self.next_frame_s
 
     def process(self, truth: State, predicted=None) -> VisionResult:
