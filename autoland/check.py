@@ -120,14 +120,23 @@ def check_profile_raw(raw: dict[str, Any], path) -> None:
         for key, value in raw.get(section, {}).items():
             if key in ranges:
                 _ranged(path, f"{section}.{key}", value, *ranges[key])
-    controls = raw.get("controls", {})
+    _check_controls(raw.get("controls", {}), path)
+    _check_mount(raw.get("camera_mount", {}), path)
+    for key, value in raw.get("gains", {}).items():
+        if not (_is_number(value) and abs(value) <= _GAIN_LIMIT):
+            raise _fail(path, f"gains.{key}", f"a finite number within ±{_GAIN_LIMIT:g}", value)
+
+
+def _check_controls(controls: dict[str, Any], path) -> None:
     for key in _SIGN_KEYS:
         if key in controls and (not _is_number(controls[key]) or controls[key] not in (-1, 1)):
             raise _fail(path, f"controls.{key}", "1.0 or -1.0", controls[key])
     for key in _FLAG_KEYS:
         if key in controls and not isinstance(controls[key], bool):
             raise _fail(path, f"controls.{key}", "true or false", controls[key])
-    mount = raw.get("camera_mount", {})
+
+
+def _check_mount(mount: dict[str, Any], path) -> None:
     if "position_body_m" in mount:
         pos = mount["position_body_m"]
         if not (isinstance(pos, list) and len(pos) == 3 and all(
@@ -137,9 +146,6 @@ def check_profile_raw(raw: dict[str, Any], path) -> None:
     for key in _MOUNT_ANGLES:
         if key in mount:
             _ranged(path, f"camera_mount.{key}", mount[key], -180.0, 180.0, "deg")
-    for key, value in raw.get("gains", {}).items():
-        if not (_is_number(value) and abs(value) <= _GAIN_LIMIT):
-            raise _fail(path, f"gains.{key}", f"a finite number within ±{_GAIN_LIMIT:g}", value)
 
 
 def _profile_path(name_or_path: str | Path) -> Path:

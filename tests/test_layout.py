@@ -25,7 +25,7 @@ from autoland.layout import (
     load_path,
     quantity_rows,
 )
-from autoland.layout.evaluate import QUANTITIES, pixel_jacobian
+from autoland.layout.bounds import QUANTITIES, pixel_jacobian
 from autoland.layout.noise import CentroidTable
 from autoland.pose import crlb, solve_batch
 from autoland.sensor.camera import SWIR_640
@@ -71,6 +71,7 @@ def _monte_carlo(ev, index, n, rng, prior=False):
 # --- the bound is what the solver achieves ----------------------------------------------------
 
 
+@pytest.mark.slow
 def test_bound_matches_solver_monte_carlo_along_the_approach():
     """Default layout (paper-3), 2 km visibility by day, photomatrix noise per beacon: the
     Monte Carlo RMS of range, ΔY, ΔZ, roll, pitch, yaw over the approach is the CRLB."""
@@ -141,7 +142,7 @@ def test_pixel_noise_is_the_centroid_crlb_of_the_photomatrix_signal():
                                  frames.camera_pose_from_body(pb.path.body_position_m[i],
                                                               pb.path.body_ypr_rad[i],
                                                               ev.mount).camera_from_runway)
-        sig = pm.beacon_signals(pose, pm.auto_exposure(pose))
+        sig = pm.beacon_signals(pose, pm.expected_exposure(pose))
         for j in range(3):
             direct = centroid_crlb_px(float(sig.signal_e[j]), float(sig.background_e[j]),
                                       SWIR_640.read_noise_e, SWIR_640.psf_sigma_px)

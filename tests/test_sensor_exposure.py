@@ -50,6 +50,7 @@ def beacon_peak_e(fr):
     return (float(fr.windows.max()) - fr.offset_dn) * fr.gain_e_per_dn
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("illumination,distance_m,start_s,roi", [
     ("night", 600.0, SWIR_640.min_exposure_s, True),  # 20× too short
     ("night", 300.0, SWIR_640.exposure_s, True),      # 250× too long: every beacon saturated
@@ -140,9 +141,6 @@ def test_control_law_and_validation():
             AutoExposure(SWIR_640, **bad)
 
 
-def test_expected_exposure_keeps_its_former_name():
-    pm, _ = make("day")
-    pose = GLIDE.camera_pose(1000.0)
-    assert pm.auto_exposure(pose) == pm.expected_exposure(pose)
+def test_metering_loop_starts_at_the_cameras_exposure():
     cam = dataclasses.replace(SWIR_640, exposure_s=1e-3)
     assert AutoExposure(cam).exposure_s == 1e-3

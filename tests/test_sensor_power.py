@@ -32,9 +32,9 @@ def test_acquisition_range_is_where_the_snr_crosses_the_threshold():
     pm = pm_at(4000)
     r = acquisition_range(pm)
     glide = GlidePath()
-    inside = pm.beacon_signals(glide.camera_pose(0.98 * r), pm.auto_exposure(
+    inside = pm.beacon_signals(glide.camera_pose(0.98 * r), pm.expected_exposure(
         glide.camera_pose(0.98 * r)))
-    outside = pm.beacon_signals(glide.camera_pose(1.02 * r), pm.auto_exposure(
+    outside = pm.beacon_signals(glide.camera_pose(1.02 * r), pm.expected_exposure(
         glide.camera_pose(1.02 * r)))
     assert np.all(inside.snr >= 15.0)
     assert np.sum(outside.snr >= 15.0) < 3
@@ -79,6 +79,7 @@ def test_power_law_caps_at_eye_safety_and_max_power():
     assert np.all(pm.powers_w == 2.0)
 
 
+@pytest.mark.slow
 def test_adaptive_power_lowers_the_meteorological_minimum():
     def make(v):
         return pm_at(v)

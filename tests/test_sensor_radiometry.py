@@ -36,7 +36,7 @@ def measured_flux(pm, pose, frames=20, half=7):
     averaged over frames; each range gets the exposure that fills the peak to half the well,
     so every measurement has ~85 ke⁻ and a statistical error of ~0.5 %.
     """
-    t = pm.auto_exposure(pose, peak_fill=0.5)
+    t = pm.expected_exposure(pose, peak_fill=0.5)
     vals = []
     for _ in range(frames):
         fr = pm.render(pose, roi=pm.beacon_signals(pose).uv_px, roi_half_px=half, exposure_s=t)
@@ -48,9 +48,11 @@ def measured_flux(pm, pose, frames=20, half=7):
 
 
 def test_photon_energy_at_1550nm():
-    assert photon_energy_j(1550e-9) == pytest.approx(1.2816e-19, rel=1e-4)  # REFERENCE.md
+    # docs/references.md, "Sources and filters" (hc/λ from the CODATA constants).
+    assert photon_energy_j(1550e-9) == pytest.approx(1.2816e-19, rel=1e-4)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("pattern,props", [("lambertian", {}),
                                            ("gaussian", {"half_angle_deg": 20.0}),
                                            ("gaussian", {"half_angle_deg": 5.0})])
@@ -76,7 +78,7 @@ def test_narrow_filter_passes_laser_not_led():
     laser = Emitter("L", np.zeros(3), source="laser-diode", spectral_width_m=3e-9)
     led = Emitter("E", np.zeros(3), source="led", spectral_width_m=100e-9)
     assert laser.band_fraction(CAM) == pytest.approx(CAM.filter_peak_transmission, rel=0.01)
-    # REFERENCE.md: a 100 nm LED loses ~90 % in a ~10 nm filter.
+    # docs/references.md, "Sources and filters": a 100 nm LED loses ~90 % in a ~10 nm filter.
     assert 0.05 < float(led.band_fraction(CAM)) < 0.15
     # The passband blue-shifts off axis: the laser is cut at large angles of incidence.
     assert float(laser.band_fraction(CAM, np.radians(20))) < 0.5 * float(laser.band_fraction(CAM))

@@ -206,14 +206,17 @@ def test_the_runs_own_centroids_are_ringed_when_it_recorded_them():
     )
     with ApproachVideo(run, SCENARIO, panel_width_px=PANEL_PX, visible=False) as v:
         f = v.render_frame(0.3)  # camera frames every 0.04 s: the latest is frame 7 (0.28 s)
-        expected = v._to_panel(base + np.array([7.0, 0.0]))
+    # The 640×512 sensor shown on a PANEL_PX × 128 panel: both grids span the same area with
+    # pixel centres at integers, so p = (u + ½) · PANEL_PX/640 − ½ (and 128/512 in v).
+    uv = base + np.array([7.0, 0.0])
+    expected = np.column_stack([(uv[:, 0] + 0.5) * PANEL_PX / 640 - 0.5,
+                                (uv[:, 1] + 0.5) * 128 / 512 - 0.5])
     np.testing.assert_allclose(f.detected_uv_panel, expected, atol=1e-9)
 
 
-def test_visible_panel_matches_the_camera(video):
+def test_visible_panel_matches_the_camera(video, need):
     # The lit view is rendered by the same camera pose: sky above the horizon, ground below.
-    if not video.has_visible:
-        pytest.skip(f"no visible panel here: {video.visible_error}")
+    need(video.has_visible, f"no visible panel here: {video.visible_error}")
     f = video.render_frame(0.3)
     vis = f.visible.astype(float)
     assert vis.shape == (128, PANEL_PX, 3)
@@ -267,6 +270,7 @@ def test_video_path_in_the_out_folder_to_be_created_is_accepted(tmp_path):
         check_video_path(tmp_path / "new" / "a.mp4")
 
 
+@pytest.mark.slow
 def test_fly_video_end_to_end(tmp_path):
     # A short real approach (300 m out, GPS-denied on analytic vision fixes) to a full stop,
     # rendered at 0.5 frame/s with native 640 px panels. In a process of its own: pyrender

@@ -5,7 +5,7 @@ margin for the tracking window), above the detection threshold; and the one-sigm
 image centre. The noise is the centroid Cramér–Rao bound
 (:func:`autoland.vision.centroid_crlb_px`) at the beacon's expected signal and background
 (:meth:`autoland.sensor.Photomatrix.beacon_signals`, at the exposure the camera's automatic
-exposure picks, :meth:`~autoland.sensor.Photomatrix.auto_exposure`) -- exactly what the
+exposure picks, :meth:`~autoland.sensor.Photomatrix.expected_exposure`) -- exactly what the
 simulator's ``analytic`` vision fidelity draws, and what the detector's Gaussian-fit centroid
 reaches (0.97–1.04 of the bound, ``tests/test_vision_centroid.py``). Haze lowers the signal
 (Beer–Lambert) and brightens the air light, distance lowers it as 1/R²: both widen the noise.
@@ -30,8 +30,11 @@ from numpy.typing import NDArray
 
 from autoland import frames
 from autoland.constellation import Beacon, Constellation
+from autoland.pose import model
+from autoland.sensor import Illumination, Photomatrix, PowerLaw
 from autoland.sensor.atmosphere import AtmosphereOptics
 from autoland.sensor.camera import Camera
+from autoland.vision import centroid_crlb_px
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -122,14 +125,19 @@ class CentroidTable:
     Built from :func:`autoland.vision.centroid_crlb_px` (the camera's read noise and PSF);
     bilinear in (log S, log B) of log σ. Outside the grid the nearest edge is used in B and
     the photon-limited scaling σ ∝ S^−½ is extrapolated in S.
+
+    Parameters
+    ----------
+    read_noise_e : float
+        Camera read noise [e⁻ rms].
+    psf_sigma_px : float
+        PSF standard deviation [px].
     """
 
     LOG_S = np.linspace(0.0, 8.0, 81)          # 1 e⁻ .. 1e8 e⁻
     LOG_B = np.linspace(-1.0, 6.0, 36)         # 0.1 e⁻ .. 1e6 e⁻ per pixel
 
     def __init__(self, read_noise_e: float, psf_sigma_px: float):
-        from autoland.vision import centroid_crlb_px
-
         self.read_noise_e = float(read_noise_e)
         self.psf_sigma_px = float(psf_sigma_px)
         self.log_sigma = np.array([[np.log(centroid_crlb_px(10.0**ls, 10.0**lb, read_noise_e,
@@ -196,8 +204,6 @@ def beacon_visibility(
     frame_altitude_m : float
         Height of the frame's origin above the ground [m].
     """
-    from autoland.pose import model
-
     beacons = constellation.positions_m
     k = camera.camera_matrix()
     params = np.asarray(camera_params, dtype=float)
@@ -211,8 +217,6 @@ def beacon_visibility(
         sigma = np.where(visible, max(noise.fixed_px, noise.floor_px), np.inf)
         return BeaconVisibility(in_front, in_fov, np.ones((m, n), bool), visible,
                                 np.full((m, n), np.nan), sigma, uv)
-
-    from autoland.sensor import Illumination, Photomatrix, PowerLaw
 
     lifted = _shifted(constellation, float(frame_altitude_m))
     # The generator only draws the hot-pixel map, which the expected signals do not use.
@@ -233,7 +237,7 @@ def beacon_visibility(
     near_sensor = in_front & camera.in_image(np.nan_to_num(uv, nan=-1e9), margin_px=-2.0)
     for i in np.flatnonzero(near_sensor.any(axis=1)):
         pose = frames.CameraPose(params[i, :3] + lift, rot[i])
-        t = pm.auto_exposure(pose)
+        t = pm.expected_exposure(pose)
         sig = pm.beacon_signals(pose, t)
         signal[i] = sig.signal_e           # 0 off the sensor (the photomatrix's in_view)
         background[i] = sig.background_e

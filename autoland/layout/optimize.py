@@ -31,7 +31,6 @@ search was blind at 0.6 % of the poses of a 24-pose one, and a 24-pose optimum a
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -41,15 +40,12 @@ import numpy as np
 from autoland import frames
 from autoland.constellation import Beacon, Constellation
 from autoland.layout.area import AllowedAreas
-from autoland.layout.evaluate import (
-    MIN_SEPARATION_PX,
-    QUANTITIES,
-    LayoutEvaluation,
-    _as_atmosphere,
-    evaluate,
-)
-from autoland.layout.noise import PixelNoise
+from autoland.layout.bounds import MIN_SEPARATION_PX, QUANTITIES, _as_atmosphere, _min_separation
+from autoland.layout.evaluate import LayoutEvaluation, evaluate
+from autoland.layout.noise import PixelNoise, beacon_visibility
 from autoland.layout.path import ApproachPath, approach_family, default_distances
+from autoland.pose import solve_batch
+from autoland.pose.solver import OK, RESIDUAL, residual_gate
 from autoland.sensor.atmosphere import AtmosphereOptics
 from autoland.sensor.camera import Camera, camera_preset
 
@@ -102,9 +98,23 @@ def geometric_violations(constellation: Constellation, paths: Sequence[ApproachP
     """Fraction of the poses of ``paths`` at which fewer than three beacons are in the field of
     view, or two images merge -- geometry only (no radiometry), so it is cheap on a dense
     family and catches a beacon that leaves the view between the poses of the (sparser)
-    family the bounds are computed on."""
-    from autoland.layout.evaluate import _min_separation
-    from autoland.layout.noise import beacon_visibility
+    family the bounds are computed on.
+
+    Parameters
+    ----------
+    constellation : Constellation
+        The layout.
+    paths : sequence of ApproachPath
+        The (dense) approach family.
+    camera : Camera
+        The camera.
+    mount : frames.CameraMount
+        Camera position on the body [m] and its attitude [rad].
+    edge_margin_px : float
+        Margin inside the image edge a beacon must keep [px].
+    min_separation_px : float
+        Image distance below which two beacons merge [px].
+    """
 
     geometric = PixelNoise(fixed_px=1.0, edge_margin_px=edge_margin_px)
     bad, total = 0, 0
@@ -158,9 +168,6 @@ def acquisition_failures(ev: LayoutEvaluation, camera: Camera,
     float
         Fraction of the poses with three or more visible beacons that fail [-].
     """
-    from autoland.pose import solve_batch
-    from autoland.pose.solver import OK, RESIDUAL, residual_gate
-
     k = camera.camera_matrix()
     bad, total = 0, 0
     for pb in ev.paths:
@@ -259,7 +266,15 @@ class OptimizationResult:
 
     def write_toml(self, path: str | Path, header: Sequence[str] = ()) -> Path:
         """Write the layout as a constellation TOML (loadable by ``load_constellation``),
-        with ``header`` lines and the search figures as leading comments."""
+        with ``header`` lines and the search figures as leading comments.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The ``.toml`` file to write.
+        header : sequence of str
+            Comment lines written first.
+        """
         out = Path(path)
         lines = [f"# {h}" if h else "#" for h in header]
         unit = "m" if QUANTITIES.index(self.settings.get("quantities", ("dy",))[0]) < 3 \
@@ -369,7 +384,17 @@ class _Encoding:
 
 def design_family(start_m: float = 2000.0, points: int = 24, **kwargs) -> list[ApproachPath]:
     """The approach family the optimiser uses by default: the ``autoland-uav`` family with
-    ``points`` poses per path from ``start_m`` to touchdown."""
+    ``points`` poses per path from ``start_m`` to touchdown.
+
+    Parameters
+    ----------
+    start_m : float
+        Distance to go of the first pose [m].
+    points : int
+        Poses per path [-].
+    **kwargs
+        Passed to :func:`autoland.layout.path.approach_family` (``corridor``, ``geometry``).
+    """
     return approach_family(distances_m=default_distances(start_m, points), **kwargs)
 
 
@@ -423,7 +448,13 @@ def optimize(
         Also require the solver to acquire from its zero approximation, noise-free, at every
         pose of the design family with three or more beacons in view
         (:func:`acquisition_failures`); a layout failing anywhere is infeasible. On by default
-        (layouts found before it was added, e.g. ``beacons/optimised-3.toml``, pass it).
+        (``beacons/optimised-3.toml`` was searched with it off and passes it).
+    camera : Camera or str
+        The camera, or a preset name (``swir-640``).
+    mount : frames.CameraMount, optional
+        Camera mount; the default airframe's when omitted.
+    noise : PixelNoise, optional
+        How image-centre noise is derived (photomatrix SNR by default).
 
     Returns
     -------
@@ -533,8 +564,3 @@ def _densified(family: Sequence[ApproachPath], poses: int = 200) -> list[Approac
     from the glide-path geometry, so a crab held down to the decrab height is not smoothed
     away by interpolating between sparse poses)."""
     return [p.resampled(poses) for p in family]
-
-
-def stderr_progress(line: str) -> None:
-    """Progress printer for :func:`optimize`: one line to stderr."""
-    print(line, file=sys.stderr, flush=True)

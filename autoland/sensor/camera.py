@@ -11,7 +11,7 @@ The point-spread function is a circular Gaussian of standard deviation
 Airy core), integrated exactly over each pixel's square (products of error-function
 differences), never sampled at pixel centres. The swir-640 preset defocuses deliberately to
 σ ≈ 0.6 px: a diffraction-limited f/1.4 spot (σ ≈ 0.06 px) would be badly undersampled by
-15 µm pixels, and centroiding wants σ ≈ 0.5–1 px (REFERENCE.md, "Centroiding point sources").
+15 µm pixels, and centroiding wants σ ≈ 0.5–1 px (docs/references.md, "Centroiding point sources").
 """
 
 from __future__ import annotations
@@ -106,6 +106,8 @@ class Camera:
         Fraction of pixels with a dark current far above the mean [-].
     hot_pixel_factor : float
         Median multiplier of a hot pixel's dark current (log-normal, factor-of-3 spread) [-].
+    notes : str
+        Where the figures come from.
     """
 
     name: str = "swir-640"
@@ -187,18 +189,14 @@ class Camera:
         """OpenCV distortion vector (k1, k2, p1, p2, k3) [-]."""
         return self._dist.copy()
 
-    @property
-    def fov_deg(self) -> tuple[float, float]:
-        """Horizontal and vertical field of view, 2 atan(N p / 2f) [deg]."""
-        w = self.width_px * self.pixel_pitch_m
-        h = self.height_px * self.pixel_pitch_m
-        return (
-            float(np.degrees(2 * np.arctan(w / (2 * self.focal_length_m)))),
-            float(np.degrees(2 * np.arctan(h / (2 * self.focal_length_m)))),
-        )
-
     def distort(self, uv_ideal_px: ArrayLike) -> FloatArray:
-        """Apply the OpenCV lens model to ideal pinhole pixels (n, 2) [px] -> [px]."""
+        """Apply the OpenCV lens model to ideal pinhole pixels (n, 2) [px] -> [px].
+
+        Parameters
+        ----------
+        uv_ideal_px : array (n, 2)
+            Ideal pinhole pixel coordinates [px].
+        """
         uv = np.asarray(uv_ideal_px, dtype=float)
         k1, k2, p1, p2, k3 = self.distortion
         if not any(self.distortion):
@@ -213,7 +211,13 @@ class Camera:
         return image_yz_to_pixel(np.stack([-yd, xd], axis=-1), k)
 
     def undistort(self, uv_px: ArrayLike) -> FloatArray:
-        """Inverse of :meth:`distort` (OpenCV's iterative undistortPoints) [px] -> [px]."""
+        """Inverse of :meth:`distort` (OpenCV's iterative undistortPoints) [px] -> [px].
+
+        Parameters
+        ----------
+        uv_px : array (n, 2)
+            Pixel coordinates [px].
+        """
         uv = np.asarray(uv_px, dtype=float)
         if not any(self.distortion) or uv.size == 0:
             return uv.copy()
@@ -231,6 +235,13 @@ class Camera:
         self, points_m: ArrayLike, pose: CameraPose
     ) -> tuple[FloatArray, FloatArray, NDArray]:
         """Project runway-frame points through the lens.
+
+        Parameters
+        ----------
+        points_m : array (n, 3)
+            Points in the runway frame [m].
+        pose : CameraPose
+            Camera position [m] and orientation in the runway frame.
 
         Returns
         -------
@@ -255,7 +266,15 @@ class Camera:
 
     def in_image(self, uv_px: ArrayLike, margin_px: float = 0.0) -> NDArray[np.bool_]:
         """True where pixel coordinates lie on the sensor (widened by ``margin_px``); False
-        for NaN."""
+        for NaN.
+
+        Parameters
+        ----------
+        uv_px : array (n, 2)
+            Pixel coordinates [px].
+        margin_px : float
+            Widening of the sensor's edges [px] (negative: keep inside).
+        """
         uv = np.asarray(uv_px, dtype=float)
         u, v = uv[..., 0], uv[..., 1]
         lo = -0.5 - margin_px
@@ -263,7 +282,13 @@ class Camera:
                 & (v >= lo) & (v <= self.height_px - 0.5 + margin_px))
 
     def pixel_rays(self, uv_px: ArrayLike) -> FloatArray:
-        """Unit line-of-sight vectors (camera frame X', Y', Z') of pixel positions (n, 2)."""
+        """Unit line-of-sight vectors (camera frame X', Y', Z') of pixel positions (n, 2).
+
+        Parameters
+        ----------
+        uv_px : array (n, 2)
+            Pixel coordinates [px].
+        """
         uv = np.asarray(uv_px, dtype=float).reshape(-1, 2)
         yz = pixel_to_image_yz(self.undistort(uv), self._matrix)
         rays = np.empty((len(uv), 3))
@@ -342,7 +367,13 @@ class Camera:
         return float(g * g)
 
     def filter_band_m(self, field_angle_rad: ArrayLike = 0.0) -> tuple[FloatArray, FloatArray]:
-        """Passband edges (low, high) [m] at an angle of incidence [rad]."""
+        """Passband edges (low, high) [m] at an angle of incidence [rad].
+
+        Parameters
+        ----------
+        field_angle_rad : array_like
+            Angle of incidence on the filter [rad].
+        """
         theta = np.asarray(field_angle_rad, dtype=float)
         shift = np.sqrt(1.0 - np.sin(theta) ** 2 / self.filter_effective_index**2)
         centre = self.filter_center_m * shift
@@ -354,13 +385,19 @@ class Camera:
         return self.filter_peak_transmission * self.filter_fwhm_m * 1e9
 
     def replace(self, **changes) -> Camera:
-        """Copy with some fields changed."""
+        """Copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            Fields and their new values (SI, as the fields).
+        """
         return dataclasses.replace(self, **changes)
 
 
 SWIR_640 = Camera(
     notes=(
-        "Representative 640x512, 15 um InGaAs camera (ranges in REFERENCE.md 'SWIR camera'): "
+        "Representative 640x512, 15 um InGaAs camera (ranges in docs/references.md 'SWIR camera'): "
         "QE 0.8 at 1550 nm (70-85 %), read noise 50 e- (30-150, high gain), dark current "
         "5e3 e-/s at 20 C for a TEC-stabilised sensor (10 to >1e4 e-/s; doubling every 7-9 C), "
         "full well 60 ke- high gain (25-85 ke-), 14-bit ADC (12-14), 60 Hz (30-300). Lens "
@@ -374,7 +411,13 @@ CAMERA_PRESETS: dict[str, Camera] = {"swir-640": SWIR_640}
 
 
 def camera_preset(name: str) -> Camera:
-    """Camera by preset name (``swir-640``)."""
+    """Camera by preset name (``swir-640``).
+
+    Parameters
+    ----------
+    name : str
+        Preset name (``swir-640``).
+    """
     if name not in CAMERA_PRESETS:
         raise ValueError(f"camera {name!r}: expected one of {sorted(CAMERA_PRESETS)}")
     return CAMERA_PRESETS[name]

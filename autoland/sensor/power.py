@@ -18,9 +18,10 @@ signal solves S² = k² (S + N):
 (the largest over the beacons in view). The power is then clipped to [``min_power_w``,
 min(``max_power_w``, P_eye)], with P_eye the power at which the beam's peak radiant intensity
 reaches ``eye_safe_intensity_w_sr``. The 10 W/sr default is the guide figure for a diverging
-1.4–4 µm source to stay IEC 60825-1 class 1 in REFERENCE.md ("verify against the standard
-before relying on it"): it is a placeholder for a proper accessible-emission-limit analysis,
-not a safety qualification. ``fixed`` power is the alternative to compare.
+1.4–4 µm source to stay IEC 60825-1 class 1 in docs/references.md, "Eye safety" ("verify
+against the standard before relying on it"): it is a placeholder for a proper
+accessible-emission-limit analysis, not a safety qualification. ``fixed`` power is the
+alternative to compare.
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ def _snr_terms(pm: Photomatrix, distance_m: float, glide: GlidePath,
                exposure_s: float | None = None):
     """Signal per watt s₁ [e⁻/W], noise term N [e⁻²] and visibility per beacon at a point."""
     pose = glide.camera_pose(distance_m)
-    t = pm.auto_exposure(pose) if exposure_s is None else exposure_s
+    t = pm.expected_exposure(pose) if exposure_s is None else exposure_s
     sig = pm.beacon_signals(pose, t)
     cam = pm.camera
     powers = pm.powers_w
@@ -51,7 +52,15 @@ def _snr_terms(pm: Photomatrix, distance_m: float, glide: GlidePath,
 
 
 def required_signal_e(snr: float, noise_e2: np.ndarray) -> np.ndarray:
-    """Signal that gives integrated SNR ``snr`` over a noise term N [e⁻²]: solves S² = k²(S+N)."""
+    """Signal that gives integrated SNR ``snr`` over a noise term N [e⁻²]: solves S² = k²(S+N).
+
+    Parameters
+    ----------
+    snr : float
+        Required integrated SNR k [-].
+    noise_e2 : ndarray
+        Noise term N [e⁻²].
+    """
     k2 = snr * snr
     return 0.5 * (k2 + np.sqrt(k2 * k2 + 4.0 * k2 * np.asarray(noise_e2, dtype=float)))
 
@@ -84,7 +93,7 @@ def acquisition_range(
 
     def ok(d: float) -> bool:
         pose = glide.camera_pose(d)
-        sig = pm.beacon_signals(pose, pm.auto_exposure(pose))
+        sig = pm.beacon_signals(pose, pm.expected_exposure(pose))
         return int(np.sum(sig.in_view & (sig.snr >= snr_required))) >= need
 
     grid = np.geomspace(min_distance_m, max_distance_m, 60)
@@ -163,19 +172,33 @@ class PowerLaw:
                 raise ValueError(f"{key} must be > 0")
 
     def eye_safe_power_w(self, pm: Photomatrix) -> float:
-        """Power at which the most concentrated beam reaches the eye-safety intensity [W]."""
+        """Power at which the most concentrated beam reaches the eye-safety intensity [W].
+
+        Parameters
+        ----------
+        pm : Photomatrix
+            The photomatrix (camera, atmosphere, illumination, beacons).
+        """
         peak = max(e.peak_intensity_per_w for e in pm.emitters)
         return self.eye_safe_intensity_w_sr / peak
 
     def decide(self, pm: Photomatrix, glide: GlidePath | None = None) -> PowerDecision:
-        """Power for the photomatrix's atmosphere and illumination (does not change ``pm``)."""
+        """Power for the photomatrix's atmosphere and illumination (does not change ``pm``).
+
+        Parameters
+        ----------
+        pm : Photomatrix
+            The photomatrix (camera, atmosphere, illumination, beacons).
+        glide : GlidePath, optional
+            The approach the acquisition range is measured along (the default glide path).
+        """
         glide = glide or GlidePath()
         saved = pm.powers_w
         try:
             pm.set_power(1.0)
             pose = glide.camera_pose(self.acquisition_range_m)
             # The exposure at acquisition is set by the background (the beacons are faint).
-            t = pm.auto_exposure(pose, peak_fill=np.inf)
+            t = pm.expected_exposure(pose, peak_fill=np.inf)
             s1, noise, in_view, _ = _snr_terms(pm, self.acquisition_range_m, glide, t)
             eye = self.eye_safe_power_w(pm)
             cap = min(self.max_power_w, eye)
