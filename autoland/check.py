@@ -97,6 +97,13 @@ def _ranged(path, where: str, value: Any, low: float, high: float, unit: str) ->
 def check_profile_raw(raw: dict[str, Any], path) -> None:
     """Check a parsed airframe profile's types and ranges (what its loader does not).
 
+    Parameters
+    ----------
+    raw : dict
+        the profile as parsed from TOML
+    path : str or Path
+        the file, for the message
+
     Raises
     ------
     CheckError
@@ -167,6 +174,11 @@ def _profile_path(name_or_path: str | Path) -> Path:
 def check_profile(name_or_path: str | Path):
     """Validate and load an airframe profile (a shipped name or a ``.toml`` path).
 
+    Parameters
+    ----------
+    name_or_path : str or Path
+        a shipped profile name or a ``.toml`` file
+
     Returns
     -------
     AirframeProfile
@@ -210,6 +222,11 @@ _TURBULENCE_RANGES = {
 
 def check_turbulence(name_or_path: str | Path) -> str:
     """Validate a turbulence preset (a shipped name or a ``.toml`` path); its description.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        a shipped preset name or a ``.toml`` file
 
     Raises
     ------
@@ -257,7 +274,15 @@ def _check_layout(path: Path, kind: str) -> str:
 
 
 def detect_kind(path: Path, raw: dict[str, Any]) -> str | None:
-    """The kind of an input file, from its folder (a data folder's name) or its keys."""
+    """The kind of an input file, from its folder (a data folder's name) or its keys.
+
+    Parameters
+    ----------
+    path : Path
+        the file
+    raw : dict
+        its parsed TOML
+    """
     from autoland.campaign.config import _TOP_KEYS
 
     kind = _FOLDER_KINDS.get(path.parent.name)

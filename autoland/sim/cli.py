@@ -30,6 +30,17 @@ class Ranged(click.ParamType):
         self.key = key
 
     def convert(self, value, param, ctx):
+        """The option's value as a float inside its range (click's converter).
+
+        Parameters
+        ----------
+        value : str or float
+            what was given on the command line
+        param : click.Parameter
+            the option
+        ctx : click.Context
+            click's context
+        """
         try:
             number = float(value)
         except (TypeError, ValueError):

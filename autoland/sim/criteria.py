@@ -48,7 +48,13 @@ class Criterion:
     unit: str = ""
 
     def value(self, summary: Mapping) -> float:
-        """The judged value of one run [unit], NaN where the run has none (no touchdown)."""
+        """The judged value of one run [unit], NaN where the run has none (no touchdown).
+
+        Parameters
+        ----------
+        summary : mapping
+            a run summary
+        """
         raw = summary.get(self.key)
         try:
             v = float(raw)
@@ -57,7 +63,13 @@ class Criterion:
         return abs(v) if self.absolute else v
 
     def exceeded(self, summary: Mapping) -> bool:
-        """The run's value lies beyond the threshold (False where it has no value)."""
+        """The run's value lies beyond the threshold (False where it has no value).
+
+        Parameters
+        ----------
+        summary : mapping
+            a run summary
+        """
         v = self.value(summary)
         if math.isnan(v):
             return False
@@ -89,13 +101,25 @@ class EventLimit:
     reasons: tuple[str, ...]
 
     def occurred(self, summary: Mapping) -> bool:
-        """The run ended in this event."""
+        """The run ended in this event.
+
+        Parameters
+        ----------
+        summary : mapping
+            a run summary
+        """
         reason = str(summary.get("reason") or "")
         return any(reason.startswith(r) for r in self.reasons)
 
 
 def crosswind_component_m_s(summary: Mapping) -> float:
-    """Steady crosswind component across the runway [m/s] (magnitude) from a run summary."""
+    """Steady crosswind component across the runway [m/s] (magnitude) from a run summary.
+
+    Parameters
+    ----------
+    summary : mapping
+        a run summary (``wind_speed_m_s``, ``wind_from_deg_true``, ``runway_heading_deg``)
+    """
     speed = float(summary.get("wind_speed_m_s") or 0.0)
     wind_from = summary.get("wind_from_deg_true")
     heading = summary.get("runway_heading_deg")

@@ -161,6 +161,11 @@ CAMPAIGN_FIELDS: dict[str, SummaryField] = _group(
 def complete_summary(summary: dict[str, Any]) -> dict[str, Any]:
     """``summary`` with every field of :data:`SUMMARY_FIELDS` (defaults where missing).
 
+    Parameters
+    ----------
+    summary : dict
+        a run summary (all or some of the schema's keys)
+
     Raises
     ------
     KeyError
@@ -173,7 +178,13 @@ def complete_summary(summary: dict[str, Any]) -> dict[str, Any]:
 
 
 def arrow_type(kind: str):
-    """The pyarrow type of a field kind (``json`` is stored as a string)."""
+    """The pyarrow type of a field kind (``json`` is stored as a string).
+
+    Parameters
+    ----------
+    kind : str
+        a field kind (see :data:`KINDS`)
+    """
     import pyarrow as pa
 
     return {
@@ -189,6 +200,13 @@ def arrow_type(kind: str):
 
 def coerce(kind: str, value: Any) -> Any:
     """``value`` as the Python value of a column of ``kind`` (None and NaN floats stay NaN).
+
+    Parameters
+    ----------
+    kind : str
+        the column's field kind
+    value : Any
+        the value to store
 
     Raises
     ------
