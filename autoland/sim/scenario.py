@@ -7,7 +7,6 @@ campaign's unset keys all read it (the vision and runway values come from
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -16,6 +15,7 @@ import numpy as np
 from autoland.flight.model import ApproachStart
 from autoland.flight.runway import Runway
 from autoland.sim.vision import VisionConfig
+from autoland.turbulence.wind import wind_ned_m_s
 
 SCENARIO_DEFAULTS: dict[str, Any] = {
     "aircraft": "autoland-uav",
@@ -177,9 +177,8 @@ class Scenario:
     def wind_runway_m_s(self) -> np.ndarray:
         """Steady wind as the air's velocity in the runway frame [m/s].
 
-        The meteorological direction is where the wind comes from; the air moves toward the
-        opposite direction.
+        The meteorological speed and direction as :func:`autoland.turbulence.wind.wind_ned_m_s`
+        converts them, turned into the runway frame.
         """
-        toward = math.radians(self.wind_from_deg_true + 180.0)
-        ned = np.array([math.cos(toward), math.sin(toward), 0.0]) * self.wind_speed_m_s
+        ned = wind_ned_m_s(self.wind_speed_m_s, self.wind_from_deg_true)
         return self.runway.runway_from_ned_vector(ned)

@@ -15,7 +15,12 @@ from autoland.turbulence.mil import (
     probability_of_exceedance,
 )
 from autoland.turbulence.presets import TurbulencePreset, load_turbulence_preset
-from autoland.turbulence.wind import OneMinusCosineGust, SteadyWind, log_wind_shear
+from autoland.turbulence.wind import (
+    OneMinusCosineGust,
+    SteadyWind,
+    log_wind_shear,
+    wind_ned_m_s,
+)
 
 __all__ = [
     "DrydenTurbulence",
@@ -29,4 +34,5 @@ __all__ = [
     "mil_medium_high_altitude",
     "mil_turbulence",
     "probability_of_exceedance",
+    "wind_ned_m_s",
 ]

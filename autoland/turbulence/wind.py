@@ -69,6 +69,28 @@ def log_wind_shear(speed_20ft_m_s: float, height_m: ArrayLike,
     return w20 * np.where(h_ft > z0, ratio, 0.0)
 
 
+def wind_ned_m_s(speed_m_s: float, from_deg_true: float) -> FloatArray:
+    """Velocity of the air in local NED for a wind given the meteorological way.
+
+    The one conversion of a steady wind's speed and direction to a vector: the air moves
+    toward the opposite of the direction it blows from.
+
+    Parameters
+    ----------
+    speed_m_s : float
+        Wind speed [m/s].
+    from_deg_true : float
+        Direction the wind blows from, clockwise from true north [deg].
+
+    Returns
+    -------
+    ndarray (3,)
+        North, east, down components [m/s] (down is 0).
+    """
+    toward = math.radians(from_deg_true + 180.0)
+    return np.array([math.cos(toward), math.sin(toward), 0.0]) * speed_m_s
+
+
 @dataclass(frozen=True)
 class SteadyWind:
     """A steady horizontal wind given the meteorological way.
@@ -108,8 +130,7 @@ class SteadyWind:
         """
         speed = self.speed_m_s if height_m is None else float(
             log_wind_shear(self.speed_m_s, height_m, terminal))
-        toward = math.radians(self.from_deg_true) + math.pi
-        return np.array([speed * math.cos(toward), speed * math.sin(toward), 0.0])
+        return wind_ned_m_s(speed, self.from_deg_true)
 
 
 @dataclass(frozen=True)
