@@ -5,11 +5,10 @@ import math
 import numpy as np
 import pytest
 
+from autoland.constants import G0
 from autoland.flight import ApproachStart, FlightModel, Runway, load_profile
 from autoland.flight.model import FT
 from autoland.sim.scenario import Scenario
-
-G0 = 9.80665
 
 
 @pytest.fixture(scope="module")

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from autoland import frames
+from autoland.constants import G0
 from autoland.nav import ekf as E
 from autoland.nav import make_navigator
 from autoland.nav.sensors import Imu, ImuSpec, InertialSensorSpec
@@ -182,7 +183,7 @@ def test_synthetic_truth_is_kinematically_consistent(t):
     np.testing.assert_allclose((sp.position_m - sm.position_m) / (2 * h), s0.velocity_m_s,
                                atol=1e-5)
     acc = (sp.velocity_m_s - sm.velocity_m_s) / (2 * h)
-    f = frames.body_from_runway(*s0.ypr_rad) @ (acc - np.array([0.0, -9.80665, 0.0]))
+    f = frames.body_from_runway(*s0.ypr_rad) @ (acc - np.array([0.0, -G0, 0.0]))
     np.testing.assert_allclose(f, s0.specific_force_m_s2, atol=1e-5)
     cm, cp = E.c_rb_from_ypr(sm.ypr_rad), E.c_rb_from_ypr(sp.ypr_rad)
     w = E.log_so3(cm.T @ cp) / (2 * h)
@@ -237,7 +238,7 @@ def test_process_noise_accumulates_as_random_walks():
     and second order for the integrated terms over 0.1 s covariance steps (relative error
     ~(Δ/T)² ≈ 1e-4 for T = 10 s: 1e-3)."""
     t_end, dt = 10.0, 1.0 / 60.0
-    level = [0.0, 0.0, -9.80665]
+    level = [0.0, 0.0, -G0]
     c = E.c_rb_from_ypr(np.zeros(3))
 
     def run(noise):

@@ -26,6 +26,7 @@ from scipy.stats import chi2
 from scipy.stats import t as student_t
 
 from autoland import frames
+from autoland.constants import G0
 from autoland.constellation import load_constellation
 from autoland.nav import ekf as E
 from autoland.nav import make_navigator
@@ -543,7 +544,7 @@ def test_estimate_outputs_come_from_the_sensors():
     truth = traj.state(s.t_s + 1 / RATE)
     sig_w = TACTICAL.gyro.noise_density * math.sqrt(RATE)
     assert np.all(np.abs(est.body_rates_rad_s - truth.body_rates_rad_s) < 5 * sig_w + 0.01)
-    nz_true = -truth.specific_force_m_s2[2] / 9.80665
+    nz_true = -truth.specific_force_m_s2[2] / G0
     assert abs(est.normal_load_factor - nz_true) < 0.01
     assert abs(est.airspeed_m_s - truth.airspeed_m_s) < 5 * math.hypot(0.3, 0.3)
     low = SyntheticApproach(start_x_m=-600.0)  # ~31 m high

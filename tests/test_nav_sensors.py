@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pytest
 
+from autoland.constants import G0
 from autoland.nav.faults import (
     FaultStart,
     GpsFault,
@@ -42,7 +43,7 @@ from autoland.nav.synthetic import SyntheticApproach
 DT = 1.0 / 60.0
 
 
-def _still(t_s: float = 0.0, w=(0.0, 0.0, 0.0), f=(0.0, 0.0, -9.80665), h=50.0, y=50.0):
+def _still(t_s: float = 0.0, w=(0.0, 0.0, 0.0), f=(0.0, 0.0, -G0), h=50.0, y=50.0):
     s = SyntheticApproach().state(t_s)
     from dataclasses import replace
 

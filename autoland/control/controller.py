@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from autoland.constants import G0 as G
 from autoland.control.laws import (
     PI,
     RateLimiter,
@@ -30,8 +31,6 @@ from autoland.flight.profile import AirframeProfile
 from autoland.flight.runway import Runway
 from autoland.flight.state import Controls
 from autoland.nav.base import NavEstimate
-
-G = 9.80665
 
 
 @dataclass(slots=True)

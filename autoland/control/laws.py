@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from autoland.constants import G0
+
 
 def clamp(v: float, lo: float, hi: float) -> float:
     return lo if v < lo else hi if v > hi else v
@@ -55,7 +57,7 @@ def commanded_roll(
     airspeed_m_s: float,
     k_track_per_s: float,
     roll_limit_rad: float,
-    g: float = 9.80665,
+    g: float = G0,
 ) -> float:
     """Commanded roll from track error: a coordinated turn at rate k·Δχ [rad].
 
@@ -73,7 +75,7 @@ def commanded_load_factor(
     gamma_rad: float,
     roll_rad: float,
     airspeed_m_s: float,
-    g: float = 9.80665,
+    g: float = G0,
 ) -> float:
     """The paper's commanded normal load factor: n = cos γ / cos φ + V γ̇_c / g [-]."""
     return (
@@ -82,7 +84,7 @@ def commanded_load_factor(
 
 
 def pitch_rate_for_load_factor(
-    n_cmd: float, gamma_rad: float, roll_rad: float, airspeed_m_s: float, g: float = 9.80665
+    n_cmd: float, gamma_rad: float, roll_rad: float, airspeed_m_s: float, g: float = G0
 ) -> float:
     """Body pitch rate that realises a normal load factor in a banked turn [rad/s].
 

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from autoland.constants import G0
 from autoland.flight.state import State
 from autoland.frames import FloatArray
 
@@ -72,9 +73,6 @@ class NavEstimate:
     @property
     def flight_path_rad(self) -> float:
         return math.atan2(self.velocity_m_s[1], max(self.ground_speed_m_s, 0.1))
-
-
-G0 = 9.80665
 
 
 class Navigator(ABC):

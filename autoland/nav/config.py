@@ -7,8 +7,8 @@ import math
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
+from autoland.constants import G0
 from autoland.nav.sensors import (
-    G0,
     AirDataSpec,
     BaroSpec,
     CompassSpec,

@@ -15,6 +15,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.linalg.lapack import dposv as _dposv
 
+from autoland.constants import G0
 from autoland.frames import NED_FROM_RUNWAY, RUNWAY_FROM_NED, FloatArray
 
 # Error-state layout.
@@ -32,7 +33,6 @@ STATE_NAMES = (
     "pX", "pY", "pZ", "vX", "vY", "vZ", "thX", "thY", "thZ", "baX", "baY", "baZ",
     "bgX", "bgY", "bgZ", "b_baro", "b_mag", "bgpsX", "bgpsY", "bgpsZ",
 )
-G0 = 9.80665
 _I3 = np.eye(3)
 
 

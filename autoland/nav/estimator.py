@@ -36,9 +36,10 @@ from collections.abc import Iterable
 import numpy as np
 
 from autoland.chi2 import chi2_quantile
+from autoland.constants import G0
 from autoland.frames import FloatArray
 from autoland.nav import ekf as E
-from autoland.nav.base import G0, NavEstimate
+from autoland.nav.base import NavEstimate
 from autoland.nav.config import NavConfig
 from autoland.nav.fusion import VisionFusion
 from autoland.nav.integrity import GpsIntegrity, lateral_protection_level, protection_levels

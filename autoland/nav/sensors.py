@@ -60,6 +60,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from autoland.constants import G0
 from autoland.flight.state import State
 from autoland.frames import FloatArray
 
@@ -67,7 +68,6 @@ DEG = math.pi / 180.0
 DEG_PER_H = DEG / 3600.0  # [rad/s]
 DEG_PER_SQRT_H = DEG / 60.0  # angular random walk [rad/√s] = [rad/s/√Hz]
 M_S_PER_SQRT_H = 1.0 / 60.0  # velocity random walk [m/s/√s] = [m/s²/√Hz]
-G0 = 9.80665
 MILLI_G = 1e-3 * G0  # [m/s²]
 MICRO_G = 1e-6 * G0  # [m/s²]
 

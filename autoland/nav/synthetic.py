@@ -23,12 +23,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from autoland import frames
+from autoland.constants import G0
 from autoland.flight.state import CONTACT_NAMES, State
 from autoland.frames import FloatArray
 from autoland.nav.vision import body_fix_from_camera
 
 DEG = math.pi / 180.0
-G0 = 9.80665
 
 
 @dataclass(frozen=True)
