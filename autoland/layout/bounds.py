@@ -28,7 +28,6 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -304,7 +303,7 @@ def bounds_along(
     cam = path.camera_params(mount)
     g = path.camera_from_body_jacobian(mount)
     vis = beacon_visibility(constellation, camera, cam, atmosphere, noise,
-                            path.frame_altitude_m)
+                            path.frame_altitude_m, mount=mount)
     jac = pixel_jacobian(cam, beacons, k)                          # (m, 2n, 6)
     weight = np.repeat(1.0 / vis.noise_px**2, 2, axis=1)           # 0 where not visible
     fisher = np.einsum("mki,mk,mkj->mij", jac, weight, jac)
@@ -355,11 +354,3 @@ def _as_atmosphere(value) -> AtmosphereOptics:
     if isinstance(value, AtmosphereOptics):
         return value
     return AtmosphereOptics(float(value))
-
-
-@lru_cache(maxsize=1)
-def default_mount() -> frames.CameraMount:
-    """The camera mount of the default airframe profile (``autoland-uav``)."""
-    from autoland.flight.profile import load_profile
-
-    return load_profile("autoland-uav").mount

@@ -23,10 +23,10 @@ from autoland.layout.bounds import (
     _as_atmosphere,
     _as_constellation,
     bounds_along,
-    default_mount,
 )
 from autoland.layout.noise import PixelNoise
 from autoland.layout.path import ApproachPath, glide_path
+from autoland.sensor.approach import default_mount
 from autoland.sensor.atmosphere import AtmosphereOptics
 from autoland.sensor.camera import Camera, camera_preset
 

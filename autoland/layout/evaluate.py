@@ -27,13 +27,13 @@ from autoland.layout.bounds import (
     _as_atmosphere,
     _as_constellation,
     bounds_along,
-    default_mount,
     distance_gates,
     height_gates,
 )
 from autoland.layout.geometry import CRITICAL_MARGIN, LayoutShape, layout_shape
 from autoland.layout.noise import PixelNoise
 from autoland.layout.path import ApproachPath, approach_family
+from autoland.sensor.approach import default_mount
 from autoland.sensor.atmosphere import AtmosphereOptics
 from autoland.sensor.camera import Camera, camera_preset
 

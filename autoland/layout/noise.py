@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 from autoland import frames
 from autoland.constellation import Beacon, Constellation
 from autoland.pose import model
-from autoland.sensor import Illumination, Photomatrix, PowerLaw
+from autoland.sensor import GlidePath, Illumination, Photomatrix, PowerLaw
 from autoland.sensor.atmosphere import AtmosphereOptics
 from autoland.sensor.camera import Camera
 from autoland.vision import centroid_crlb_px
@@ -189,6 +189,8 @@ def beacon_visibility(
     atmosphere: AtmosphereOptics,
     noise: PixelNoise,
     frame_altitude_m: float = 0.0,
+    *,
+    mount: frames.CameraMount,
 ) -> BeaconVisibility:
     """Visibility and centre noise of every beacon at a stack of camera poses.
 
@@ -203,6 +205,10 @@ def beacon_visibility(
     noise : PixelNoise
     frame_altitude_m : float
         Height of the frame's origin above the ground [m].
+    mount : frames.CameraMount
+        The airframe's camera mount (position on the body [m], attitude [rad]), the one
+        ``camera_params`` were made with: the power law (``noise.power == "auto"``) decides
+        the beacon power along the glide path flown with it.
     """
     beacons = constellation.positions_m
     k = camera.camera_matrix()
@@ -223,7 +229,7 @@ def beacon_visibility(
     pm = Photomatrix(camera, atmosphere, Illumination.preset(noise.illumination), lifted,
                      np.random.default_rng(0))
     if noise.power == "auto":
-        pm.set_power(PowerLaw().decide(pm).power_w)
+        pm.set_power(PowerLaw().decide(pm, GlidePath(mount=mount)).power_w)
     elif not isinstance(noise.power, str):
         pm.set_power(float(noise.power))
     rot = model.camera_from_runway(params[:, 3:])

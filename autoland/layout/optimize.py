@@ -120,7 +120,7 @@ def geometric_violations(constellation: Constellation, paths: Sequence[ApproachP
     bad, total = 0, 0
     for p in paths:
         vis = beacon_visibility(constellation, camera, p.camera_params(mount),
-                                AtmosphereOptics(), geometric)
+                                AtmosphereOptics(), geometric, mount=mount)
         fail = (vis.visible.sum(axis=1) < 3) | (_min_separation(vis) < min_separation_px)
         bad += int(fail.sum())
         total += len(fail)
