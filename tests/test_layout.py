@@ -83,9 +83,9 @@ def test_bound_matches_solver_monte_carlo_along_the_approach():
     for i in range(0, 48, 6):                   # 2 km .. 3 m before touchdown
         ratios.append(_monte_carlo(ev, i, n, rng) / ev.nominal.sigma[i])
     ratios = np.array(ratios)
-    # The issue: within 10 %. The sampling error of an RMS over N draws is ~1/sqrt(2N) = 1.8 %
-    # (N = 1500), so 10 % sits > 5 sigma away for an efficient solver; one Newton step from the
-    # zero approximation is efficient to ~1 % here (docs/pose.md).
+    # Within 10 %: the sampling error of an RMS over N draws is ~1/sqrt(2N) = 1.8 % (N = 1500),
+    # so 10 % sits > 5 sigma away for an efficient solver, and one Newton step from the zero
+    # approximation is efficient to ~1 % here (docs/pose.md, "Efficiency against the CRLB").
     assert np.all(np.abs(ratios - 1.0) < 0.10), ratios
     # And not loose: the ratios average to one within ~3 sampling sigmas of the mean.
     assert abs(ratios.mean() - 1.0) < 3 * 0.018 / math.sqrt(ratios.size) + 0.01

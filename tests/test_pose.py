@@ -85,7 +85,8 @@ def test_zero_approximation_within_5_percent_over_envelope(envelope_frames):
     fix = solve_batch(fs.image_px, fs.beacons_m, K, steps=0)
     rel = pos_err(fix.zero_position_m, fs.truth) / fs.slant_range_m()
     assert fix.valid.all()
-    # The paper: "never worse than 5 %" (the issue's acceptance), "1..2 %" typically.
+    # The seed paper's figures (docs/references.md, "Seed papers"): "never worse than 5 %",
+    # "1..2 %" typically.
     assert rel.max() < 0.05
     assert np.median(rel) < 0.01
 
@@ -98,7 +99,9 @@ def test_one_step_cuts_error_50x_and_two_steps_reach_precision(envelope_frames):
     e1 = pos_err(f1.params, fs.truth)
     e2 = pos_err(solve_batch(fs.image_px, fs.beacons_m, K, steps=2).params, fs.truth)
     assert f1.valid.all()
-    # The issue's acceptance: one noise-free step reduces the error at least 50×.
+    # At least 50×: from the zero approximation's worst 0.18 % of range (docs/pose.md) one
+    # step then leaves < 4e-5 of range, < 1/25 of the 0.3 px CRLB (> 1e-3 of range here), which
+    # adds < 0.1 % to the noisy RMS in quadrature: the one step is enough.
     assert np.min(e0 / e1) >= 50.0
     # Two steps: the quadratic convergence reaches 1e-8 of range, six decades below the
     # 0.3 px CRLB (> 1e-3 of range here); the remaining digits are finite-difference
@@ -149,18 +152,21 @@ def efficiency(b, range_m, draws, seed, noise=0.3):
 
 # Sampling error of an RMS ratio from N draws is ≈ 1/sqrt(2N) for the dominant direction:
 # 4000 draws -> 1.1 %, so the 1.05 limit sits ~4.5 sigma above an efficient 1.00 and the
-# 1.10 limit ~9 sigma.
+# 1.10 limit ~9 sigma. The limits: an efficient estimator (1.00, which Gauss–Newton from the
+# zero approximation reaches to ~1 %: docs/pose.md, "Efficiency against the CRLB") plus that
+# sampling margin; with three beacons the six equations have no redundancy, so the fix follows
+# every pixel error through the equations' curvature, and the margin is doubled.
 @pytest.mark.parametrize("range_m", [200.0, 700.0, 1500.0])
 def test_three_beacons_reach_crlb(range_m):
     rp, ra = efficiency(beacons("paper-3"), range_m, 4000, seed=int(range_m))
-    assert rp <= 1.10 and ra <= 1.10          # the issue: ≤ 1.1 × CRLB with three beacons
+    assert rp <= 1.10 and ra <= 1.10          # ≤ 1.1 × CRLB with three beacons (above)
 
 
 @pytest.mark.parametrize("layout,range_m", [("runway-4", 400.0), ("runway-4", 1500.0),
                                             ("runway-5", 400.0), ("runway-5", 1500.0)])
 def test_four_and_five_beacons_reach_crlb(layout, range_m):
     rp, ra = efficiency(beacons(layout), range_m, 4000, seed=int(range_m) + len(layout))
-    assert rp <= 1.05 and ra <= 1.05          # the issue: ≤ 1.05 × CRLB with four or more
+    assert rp <= 1.05 and ra <= 1.05          # ≤ 1.05 × CRLB with four or more (above)
 
 
 @pytest.mark.parametrize("layout", ["paper-3", "runway-5"])

@@ -98,8 +98,9 @@ def test_signal_from_first_principles():
 
 
 def test_inverse_square_in_clear_air_measured_on_frames():
-    # Measured by photometry on rendered frames; 2 % tolerance (issue), the statistical error
-    # of each measurement (20 frames, ~85 ke⁻, 750 e⁻ of read noise per window) is ~0.5 %.
+    # Measured by photometry on rendered frames. The statistical error of each measurement
+    # (20 frames, ~85 ke⁻, 750 e⁻ of read noise per window) is ~0.5 %, ~0.7 % on the ratio of
+    # two: the 2 % tolerance is ~3 sigma of it.
     pm = Photomatrix(CAM, AtmosphereOptics(np.inf), Illumination.preset("night"),
                      one_beacon(), np.random.default_rng(1))
     r0 = 300.0
@@ -111,7 +112,8 @@ def test_inverse_square_in_clear_air_measured_on_frames():
 
 
 def test_beer_lambert_attenuation_measured_on_frames():
-    # exp(−σR) within 2 % (issue), photometry on frames at 1 km through V = 3 km haze.
+    # exp(−σR) within 2 %, photometry on frames at 1 km through V = 3 km haze: the ratio of two
+    # measurements as in the 1/R² test above (~0.7 % statistical error), 2 % ~3 sigma of it.
     r = 1000.0
     pose = pose_looking_at([0, 10, 0], r)
     clear = Photomatrix(CAM, AtmosphereOptics(np.inf), Illumination.preset("night"),

@@ -21,8 +21,10 @@ def test_gps_denied_vision_landing(fidelity):
     r = _fly(fidelity=fidelity)
     s = r.summary
     assert s["success"], s["reason"]
-    # Criteria of the issue for the default UAV: navigation error at the 15 m gate well under
-    # 0.5 m (beacons ~500 m ahead: a few cm of fix error), touchdown on the centreline.
+    # Navigation error at the 15 m gate under 0.5 m, the default UAV's touchdown box half width
+    # from the centreline (max_abs_z_m in aircraft/profiles/autoland-uav.toml [performance]),
+    # which the fixes keep far below (beacons ~500 m ahead: a few cm of fix error); touchdown
+    # inside that box.
     assert s["nav_error_at_gate_m"] < 0.5
     assert abs(s["touchdown_z_m"]) < 0.5
     assert s["vision_fixes"] > 0.9 * s["vision_frames"]
@@ -99,9 +101,9 @@ def test_camera_latency_fixes_are_fused_at_their_time_of_validity():
     """A fix reaches the navigator `latency_s` after its frame; the navigator fuses it at the
     frame's time (it extrapolates over the lag). With 100 ms of latency -- three times the
     default, half the navigator's staleness limit -- the approach must still land with the
-    gate navigation error of the zero-latency run's order (a few cm, < 0.5 m: the issue's
-    figure), and the frames logged must carry their capture times on the camera's 25 Hz
-    grid, not the delivery times."""
+    gate navigation error of the zero-latency run's order (a few cm, < 0.5 m: the touchdown
+    box's half width, as in test_gps_denied_vision_landing), and the frames logged must carry
+    their capture times on the camera's 25 Hz grid, not the delivery times."""
     r = _fly(vision={"latency_s": 0.1})
     s = r.summary
     assert s["success"], s["reason"]
