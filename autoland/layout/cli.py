@@ -8,7 +8,12 @@ from pathlib import Path
 
 import click
 
+from autoland.cli_types import SEED, Ranged
 from autoland.layout.path import DEG
+
+# Accepted ranges of the layout options (low, high, unit), stated in their error messages.
+START_RANGE = (10.0, 20000.0, "m before touchdown")
+NOISE_RANGE = (0.0, 100.0, "px (one sigma)")
 
 
 def _camera_and_profile(camera: str, aircraft: str):
@@ -32,8 +37,7 @@ def _approach_options(f):
     opts = [
         click.option("--camera", default="swir-640", show_default=True,
                      help="Camera preset."),
-        click.option("--visibility", "visibility_m", type=click.FloatRange(min=0.0,
-                                                                            min_open=True),
+        click.option("--visibility", "visibility_m", type=Ranged("visibility_m"),
                      default=10000.0, show_default=True, help="Meteorological visibility [m]."),
         click.option("--illumination", type=click.Choice(["day", "dusk", "night"]),
                      default="day", show_default=True),
@@ -41,7 +45,7 @@ def _approach_options(f):
                      help="Beacon power: fixed (the file's), auto (the power law) or watts."),
         click.option("--aircraft", default="autoland-uav", show_default=True,
                      help="Airframe profile: camera mount and approach figures."),
-        click.option("--start-distance", "start_m", type=click.FloatRange(min=10.0),
+        click.option("--start-distance", "start_m", type=Ranged(START_RANGE),
                      default=2000.0, show_default=True,
                      help="Distance before touchdown where the evaluated approach starts [m]."),
         click.option("--points", type=click.IntRange(min=3, max=2000), default=48,
@@ -54,7 +58,7 @@ def _approach_options(f):
                      default=None,
                      help="Relative-approach TOML (moving-body tags, e.g. "
                           "layout-paths/drogue-contact.toml) instead of the runway approach."),
-        click.option("--noise-px", type=click.FloatRange(min=0.0, min_open=True), default=None,
+        click.option("--noise-px", type=Ranged(NOISE_RANGE, low_open=True), default=None,
                      help="Fixed pixel noise for every beacon [px] instead of the "
                           "photomatrix's SNR."),
     ]
@@ -71,8 +75,10 @@ def _power(value: str):
     except ValueError:
         raise click.BadParameter(f"{value!r}: expected fixed, auto or a power in watts",
                                  param_hint="--power") from None
-    if not watts >= 0:
-        raise click.BadParameter("expected a power ≥ 0 W", param_hint="--power")
+    power = Ranged("beacon_power")
+    if not power.accepts(watts):
+        raise click.BadParameter(f"{value!r}: expected fixed, auto or {power.describe()}",
+                                 param_hint="--power")
     return watts
 
 
@@ -88,22 +94,15 @@ def _corridor(value: str):
     except ValueError:
         raise click.BadParameter(f"{value!r}: expected HEIGHT,LATERAL,CRAB[,PITCH,ROLL] in "
                                  "degrees or 'none'", param_hint="--corridor") from None
-    if min(values) < 0 or max(values) > 30:
+    if not all(0.0 <= v <= 30.0 for v in values):  # also refuses NaN
         raise click.BadParameter("offsets must be 0..30 deg", param_hint="--corridor")
     return Corridor(*values)
 
 
 def _constellation(value: str, hint: str):
-    from autoland.constellation import ConstellationError, load_constellation
+    from autoland.cli_types import usable_constellation
 
-    try:
-        const = load_constellation(value)
-    except (FileNotFoundError, ConstellationError) as exc:
-        raise click.BadParameter(str(exc), param_hint=hint) from None
-    if len(const) < 3:
-        raise click.BadParameter(f"{const.name} has {len(const)} beacons; a pose needs 3 or "
-                                 "more", param_hint=hint)
-    return const
+    return usable_constellation(value, hint)
 
 
 def _setup(camera, visibility_m, illumination, power, aircraft, start_m, points, corridor,
@@ -218,7 +217,7 @@ def compare_cmd(constellations, camera, visibility_m, illumination, power, aircr
               help="Number of beacons.")
 @click.option("--area", "area_file", type=click.Path(dir_okay=False, path_type=Path),
               required=True, help="Allowed areas and power budget (layout-areas/*.toml).")
-@click.option("--visibility", "visibility_m", type=click.FloatRange(min=0.0, min_open=True),
+@click.option("--visibility", "visibility_m", type=Ranged("visibility_m"),
               required=True, help="Design visibility [m].")
 @click.option("--out", "out_file", type=click.Path(dir_okay=False, path_type=Path),
               required=True, help="Constellation TOML to write (e.g. beacons/NAME.toml).")
@@ -228,20 +227,20 @@ def compare_cmd(constellations, camera, visibility_m, illumination, power, aircr
 @click.option("--illumination", type=click.Choice(["day", "dusk", "night"]), default="day",
               show_default=True)
 @click.option("--aircraft", default="autoland-uav", show_default=True)
-@click.option("--start-distance", "start_m", type=click.FloatRange(min=10.0), default=2000.0,
+@click.option("--start-distance", "start_m", type=Ranged(START_RANGE), default=2000.0,
               show_default=True, help="Where the design approach starts [m].")
 @click.option("--points", type=click.IntRange(min=3, max=500), default=24, show_default=True,
               help="Poses per approach path during the search.")
 @click.option("--corridor", default="0.3,0.5,5", show_default=True,
               help="Approach family offsets: height, lateral, crab[, pitch, roll] [deg], or "
                    "'none'.")
-@click.option("--maxiter", type=click.IntRange(min=1), default=30, show_default=True,
+@click.option("--maxiter", type=click.IntRange(min=1, max=10000), default=30, show_default=True,
               help="Differential-evolution generations.")
-@click.option("--popsize", type=click.IntRange(min=1), default=8, show_default=True,
+@click.option("--popsize", type=click.IntRange(min=1, max=1000), default=8, show_default=True,
               help="Population size multiplier.")
-@click.option("--polish", "polish_evals", type=click.IntRange(min=0), default=300,
+@click.option("--polish", "polish_evals", type=click.IntRange(min=0, max=100000), default=300,
               show_default=True, help="Evaluations of the local (Nelder-Mead) polish.")
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
+@click.option("--seed", type=SEED, default=0, show_default=True)
 @click.option("--name", default=None, help="Name of the written layout [default: file stem].")
 @click.option("--no-acquisition-check", "no_acquisition_check", is_flag=True, default=False,
               help="Do not require the solver to acquire from its zero approximation at every "

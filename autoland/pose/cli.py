@@ -6,6 +6,11 @@ from pathlib import Path
 
 import click
 
+from autoland.cli_types import SEED, Ranged
+
+NOISE_RANGE = (0.0, 100.0, "px (one sigma per axis)")
+MAX_RANGE = (50.0, 20000.0, "m")
+
 
 @click.group(name="pose")
 def cli() -> None:
@@ -15,34 +20,28 @@ def cli() -> None:
 @cli.command("study")
 @click.option("--layout", default="paper-3", show_default=True,
               help="Beacon layout: preset name (beacons/NAME.toml) or a TOML file path.")
-@click.option("--noise-px", type=click.FloatRange(min=0.0, min_open=True), default=0.3,
+@click.option("--noise-px", type=Ranged(NOISE_RANGE, low_open=True), default=0.3,
               show_default=True, help="Pixel noise, one sigma per axis [px].")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
               required=True, help="Output directory (table, CSV, plots).")
-@click.option("--per-range", type=click.IntRange(min=1), default=100, show_default=True,
+@click.option("--per-range", type=click.IntRange(min=1, max=100000), default=100, show_default=True,
               help="Frames per range.")
-@click.option("--trials", type=click.IntRange(min=1), default=20, show_default=True,
+@click.option("--trials", type=click.IntRange(min=1, max=100000), default=20, show_default=True,
               help="Noise draws per frame.")
-@click.option("--max-range", type=click.FloatRange(min=50.0), default=4000.0,
+@click.option("--max-range", type=Ranged(MAX_RANGE), default=4000.0,
               show_default=True, help="Acquisition range [m]: the sweep runs 50 m to this.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Random seed.")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Random seed.")
 @click.option("--aircraft", default="autoland-uav", show_default=True,
               help="Airframe profile whose camera mount the frames are taken with.")
 def study(layout: str, noise_px: float, out_dir: Path, per_range: int, trials: int,
           max_range: float, seed: int, aircraft: str) -> None:
     """Sweep the approach envelope; write the zero-approximation / convergence / CRLB table."""
-    from autoland.constellation import ConstellationError, load_constellation
+    from autoland.cli_types import usable_constellation
     from autoland.flight.profile import ProfileError, load_profile
     from autoland.pose import envelope
     from autoland.pose import study as study_mod
 
-    try:
-        const = load_constellation(layout)
-    except (FileNotFoundError, ConstellationError) as exc:
-        raise click.BadParameter(str(exc), param_hint="--layout") from None
-    if len(const) < 3:
-        raise click.BadParameter(f"{const.name} has {len(const)} beacons; the pose needs 3 or "
-                                 "more", param_hint="--layout")
+    const = usable_constellation(layout, "--layout")
     try:
         mount = load_profile(aircraft).mount
     except (FileNotFoundError, ProfileError) as exc:

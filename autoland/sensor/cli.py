@@ -6,12 +6,12 @@ Registered lazily by :mod:`autoland.cli`. Bad input exits with status 2 and one 
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import click
 import numpy as np
 
+from autoland.cli_types import SEED, Ranged
 from autoland.sensor.atmosphere import (
     EXTINCTION_MODELS,
     VISIBILITY_DEFINITIONS,
@@ -19,6 +19,19 @@ from autoland.sensor.atmosphere import (
     db_per_km,
 )
 from autoland.sensor.illumination import ILLUMINATION_PRESETS, Illumination
+
+# Accepted ranges of the sensor options (low, high, unit), stated in their error messages.
+VISIBILITY = (0.0, 100000.0, "m meteorological visibility (0 = none)")
+RAIN = (0.0, 500.0, "mm/h")
+SNOW = (0.0, 100.0, "mm/h melted water")
+AIM_X = (0.0, 3000.0, "m past the threshold")
+PITCH = (-30.0, 30.0, "deg")
+RANGE = (0.0, 50000.0, "m before the aim point")
+HEIGHT = (0.0, 5000.0, "m")
+GLIDE = (0.0, 45.0, "deg")
+EXPOSURE = (0.0, 1000.0, "ms")
+SNR = (0.0, 10000.0, "(integrated SNR)")
+REQUIRED_RANGE = (0.0, 50000.0, "m")
 
 
 def _power(value: str | None) -> float | str | None:
@@ -31,17 +44,11 @@ def _power(value: str | None) -> float | str | None:
     except ValueError:
         raise click.BadParameter(f"{value!r} is neither a power in watts nor 'auto'",
                                  param_hint="--power") from None
-    if not (math.isfinite(p) and p >= 0):
-        raise click.BadParameter("power must be a finite number >= 0 W", param_hint="--power")
+    power = Ranged("beacon_power")
+    if not power.accepts(p):
+        raise click.BadParameter(f"{value!r}: expected 'auto' or {power.describe()}",
+                                 param_hint="--power")
     return p
-
-
-def _positive(name: str, value: float | None, allow_zero: bool = False) -> None:
-    if value is None:
-        return
-    ok = math.isfinite(value) and (value >= 0 if allow_zero else value > 0)
-    if not ok:
-        raise click.BadParameter(f"must be {'>= 0' if allow_zero else '> 0'}", param_hint=name)
 
 
 def _atmosphere(visibility, model, definition, rain, snow) -> AtmosphereOptics:
@@ -54,12 +61,9 @@ def _atmosphere(visibility, model, definition, rain, snow) -> AtmosphereOptics:
 
 
 def _constellation(name):
-    from autoland.constellation import ConstellationError, load_constellation
+    from autoland.cli_types import usable_constellation
 
-    try:
-        return load_constellation(name)
-    except (FileNotFoundError, ConstellationError) as exc:
-        raise click.BadParameter(str(exc).splitlines()[0], param_hint="--constellation") from None
+    return usable_constellation(name, "--constellation")
 
 
 def _num(x: float) -> float | None:
@@ -67,22 +71,22 @@ def _num(x: float) -> float | None:
 
 
 _common = [
-    click.option("--visibility", type=float, default=10_000.0, show_default=True,
+    click.option("--visibility", type=Ranged(VISIBILITY), default=10_000.0, show_default=True,
                  help="Meteorological visibility [m] (0 = none)."),
     click.option("--model", type=click.Choice(EXTINCTION_MODELS), default="kim",
                  show_default=True, help="Fog/haze extinction model."),
     click.option("--visibility-def", "visibility_def", type=click.Choice(VISIBILITY_DEFINITIONS),
                  default="koschmieder", show_default=True,
                  help="Visibility definition: 2 % contrast or WMO MOR (5 %)."),
-    click.option("--rain", type=float, default=0.0, help="Rain rate [mm/h]."),
-    click.option("--snow", type=float, default=0.0, help="Snowfall, melted water [mm/h]."),
+    click.option("--rain", type=Ranged(RAIN), default=0.0, help="Rain rate [mm/h]."),
+    click.option("--snow", type=Ranged(SNOW), default=0.0, help="Snowfall, melted water [mm/h]."),
     click.option("--illumination", type=click.Choice(ILLUMINATION_PRESETS), default="day",
                  show_default=True),
     click.option("--constellation", default="paper-3", show_default=True,
                  help="Constellation preset or TOML file."),
-    click.option("--aim-x", "aim_x", type=float, default=60.0, show_default=True,
+    click.option("--aim-x", "aim_x", type=Ranged(AIM_X), default=60.0, show_default=True,
                  help="Glide-path aim point along the centreline [m]."),
-    click.option("--pitch-deg", "pitch_deg", type=float, default=1.0, show_default=True,
+    click.option("--pitch-deg", "pitch_deg", type=Ranged(PITCH), default=1.0, show_default=True,
                  help="Aircraft pitch [deg] (camera 4° below the body axis)."),
 ]
 
@@ -99,18 +103,19 @@ def cli() -> None:
 
 
 @cli.command()
-@click.option("--range", "range_m", type=float, required=True,
+@click.option("--range", "range_m", type=Ranged(RANGE), required=True,
               help="Horizontal distance of the aircraft before the aim point [m].")
-@click.option("--height", "height_m", type=float, default=None,
+@click.option("--height", "height_m", type=Ranged(HEIGHT, low_open=True), default=None,
               help="Height of the aircraft [m] (instead of the glide path).")
-@click.option("--glide-deg", "glide_deg", type=float, default=None,
+@click.option("--glide-deg", "glide_deg", type=Ranged(GLIDE, low_open=True), default=None,
               help="Glide-path angle [deg] (default 3).")
 @_with_common
 @click.option("--power", "power", default=None,
               help="Beacon power [W] or 'auto' (power law); default: the constellation's.")
-@click.option("--exposure-ms", "exposure_ms", type=float, default=None,
+@click.option("--exposure-ms", "exposure_ms", type=Ranged(EXPOSURE, low_open=True),
+              default=None,
               help="Exposure [ms]; default: automatic.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Noise seed.")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Noise seed.")
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Write the frame as a PNG (display stretch, detections marked).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
@@ -127,16 +132,6 @@ def frame(range_m, height_m, glide_deg, visibility, model, visibility_def, rain,
 
     if height_m is not None and glide_deg is not None:
         raise click.UsageError("give either --height or --glide-deg, not both")
-    _positive("--range", range_m, allow_zero=True)
-    _positive("--height", height_m)
-    _positive("--visibility", visibility, allow_zero=True)
-    _positive("--rain", rain, allow_zero=True)
-    _positive("--snow", snow, allow_zero=True)
-    _positive("--exposure-ms", exposure_ms)
-    if glide_deg is not None and not 0 < glide_deg < 45:
-        raise click.BadParameter("must be in (0, 45)", param_hint="--glide-deg")
-    if not -30 <= pitch_deg <= 30:
-        raise click.BadParameter("must be in [-30, 30]", param_hint="--pitch-deg")
     p = _power(power)
     atm = _atmosphere(visibility, model, visibility_def, rain, snow)
     cons = _constellation(constellation)
@@ -234,13 +229,15 @@ def _sweep(text: str) -> np.ndarray:
     except ValueError:
         raise click.BadParameter("expected MIN:MAX:N, e.g. 200:20000:25",
                                  param_hint="--sweep") from None
-    if not (0 < lo_f < hi_f and math.isfinite(hi_f) and 2 <= n_i <= 500):
-        raise click.BadParameter("need 0 < MIN < MAX and 2 <= N <= 500", param_hint="--sweep")
+    if not (0 < lo_f < hi_f <= VISIBILITY[1] and 2 <= n_i <= 500):
+        raise click.BadParameter(f"need 0 < MIN < MAX <= {VISIBILITY[1]:g} m and 2 <= N <= 500",
+                                 param_hint="--sweep")
     return np.geomspace(lo_f, hi_f, n_i)
 
 
 @cli.command("range")
-@click.option("--visibility", "visibilities", type=float, multiple=True,
+@click.option("--visibility", "visibilities", type=Ranged(VISIBILITY, low_open=True),
+              multiple=True,
               help="Visibility [m]; repeat for several (default 20000 5000 2000 1000 500).")
 @click.option("--sweep", default=None, help="Log-spaced visibility sweep MIN:MAX:N [m].")
 @click.option("--model", type=click.Choice(EXTINCTION_MODELS), default="kim", show_default=True)
@@ -252,9 +249,10 @@ def _sweep(text: str) -> np.ndarray:
 @click.option("--power", "power", default=None,
               help="Fixed power to compare [W] (default: the constellation's), or 'auto' to "
                    "show only the power law.")
-@click.option("--snr", "snr", type=float, default=15.0, show_default=True,
+@click.option("--snr", "snr", type=Ranged(SNR, low_open=True), default=15.0, show_default=True,
               help="Integrated SNR needed per beacon.")
-@click.option("--required-range", "required_range", type=float, default=3000.0,
+@click.option("--required-range", "required_range", type=Ranged(REQUIRED_RANGE, low_open=True),
+              default=3000.0,
               show_default=True, help="Acquisition range the power law aims at [m].")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Plot acquisition range against visibility to this file.")
@@ -268,10 +266,6 @@ def range_(visibilities, sweep, model, visibility_def, illumination, constellati
 
     if visibilities and sweep:
         raise click.UsageError("give --visibility or --sweep, not both")
-    for v in visibilities:
-        _positive("--visibility", v)
-    _positive("--snr", snr)
-    _positive("--required-range", required_range)
     vis = _sweep(sweep) if sweep else np.array(visibilities or (20000, 5000, 2000, 1000, 500),
                                                dtype=float)
     p = _power(power)

@@ -8,51 +8,12 @@ from pathlib import Path
 
 import click
 
+from autoland.cli_types import Ranged
 from autoland.flight.model import ApproachStart
 from autoland.flight.profile import profile_names
 from autoland.flight.runway import Runway
 from autoland.sim.scenario import SCENARIO_DEFAULTS as D
 from autoland.sim.scenario import SCENARIO_RANGES, Scenario, TurbulenceSpec
-
-
-class Ranged(click.ParamType):
-    """A finite number inside a scenario key's stated range (:data:`SCENARIO_RANGES`).
-
-    Parameters
-    ----------
-    key : str or None
-        The scenario key whose range applies; None: any finite number.
-    """
-
-    name = "number"
-
-    def __init__(self, key: str | None):
-        self.key = key
-
-    def convert(self, value, param, ctx):
-        """The option's value as a float inside its range (click's converter).
-
-        Parameters
-        ----------
-        value : str or float
-            what was given on the command line
-        param : click.Parameter
-            the option
-        ctx : click.Context
-            click's context
-        """
-        try:
-            number = float(value)
-        except (TypeError, ValueError):
-            self.fail(f"{value!r}: expected a number", param, ctx)
-        if self.key is None:
-            if not math.isfinite(number):
-                self.fail(f"{value!r}: expected a finite number", param, ctx)
-            return number
-        low, high, unit = SCENARIO_RANGES[self.key]
-        if not (math.isfinite(number) and low <= number <= high):
-            self.fail(f"{value!r}: expected {low:g} to {high:g} {unit}", param, ctx)
-        return number
 
 
 def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:

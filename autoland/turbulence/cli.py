@@ -12,27 +12,32 @@ from pathlib import Path
 import click
 import numpy as np
 
+from autoland.cli_types import SEED, Ranged
 from autoland.data import preset_names
 from autoland.turbulence.presets import PresetError, TurbulencePreset, load_turbulence_preset
 
 _UNITS = {"u": "m/s", "v": "m/s", "w": "m/s", "p": "rad/s", "q": "rad/s", "r": "rad/s"}
 
 
+# Accepted ranges of the plot options (low, high, unit), stated in their error messages.
+HEIGHT = (0.0, 10000.0, "m above ground")
+DURATION = (0.0, 86400.0, "s")
+DT = (0.0, 10.0, "s")
+SPAN = (0.0, 100.0, "m")
+MAX_SAMPLES = 2_000_000  # --duration/--dt beyond this is a typing error, not a study
+
+
 def _load(preset: str) -> TurbulencePreset:
+    from autoland.check import CheckError, check_turbulence
+
+    try:
+        check_turbulence(preset)
+    except CheckError as exc:
+        raise click.BadParameter(str(exc), param_hint="PRESET") from None
     try:
         return load_turbulence_preset(preset)
     except (FileNotFoundError, PresetError) as exc:
         raise click.BadParameter(str(exc), param_hint="PRESET") from None
-
-
-def _positive(name: str, value: float | None, allow_zero: bool = False) -> None:
-    if value is None:
-        return
-    ok = math.isfinite(value) and (value >= 0.0 if allow_zero else value > 0.0)
-    if not ok:
-        bound = ">= 0" if allow_zero else "> 0"
-        raise click.BadParameter(f"must be a finite number {bound}; got {value}",
-                                 param_hint=name)
 
 
 @click.group(name="turbulence", context_settings={"help_option_names": ["-h", "--help"]})
@@ -53,17 +58,17 @@ def list_presets() -> None:
 
 @cli.command("plot")
 @click.argument("preset")
-@click.option("--airspeed", "airspeed", type=float, required=True, metavar="M_S",
+@click.option("--airspeed", "airspeed", type=Ranged("airspeed_m_s"), required=True, metavar="M_S",
               help="Airspeed through the gust field [m/s].")
-@click.option("--height", "height", type=float, default=None, metavar="M",
+@click.option("--height", "height", type=Ranged(HEIGHT), default=None, metavar="M",
               help="Height above ground [m]; required for the MIL presets.")
-@click.option("--duration", "duration", type=float, default=600.0, show_default=True,
-              metavar="S", help="Length of the simulated series [s].")
-@click.option("--dt", "dt", type=float, default=1.0 / 120.0, show_default="1/120", metavar="S",
-              help="Time step [s].")
-@click.option("--span", "span", type=float, default=None, metavar="M",
+@click.option("--duration", "duration", type=Ranged(DURATION, low_open=True), default=600.0,
+              show_default=True, metavar="S", help="Length of the simulated series [s].")
+@click.option("--dt", "dt", type=Ranged(DT, low_open=True), default=1.0 / 120.0,
+              show_default="1/120", metavar="S", help="Time step [s].")
+@click.option("--span", "span", type=Ranged(SPAN, low_open=True), default=None, metavar="M",
               help="Wing span [m]; also plot the p, q, r gust rates.")
-@click.option("--seed", "seed", type=int, default=0, show_default=True,
+@click.option("--seed", "seed", type=SEED, default=0, show_default=True,
               help="Random seed (integer >= 0).")
 @click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), required=True,
               metavar="DIR", help="Directory for the PNG files (created if needed).")
@@ -74,21 +79,14 @@ def plot(preset: str, airspeed: float, height: float | None, duration: float, dt
     from matplotlib.figure import Figure
     from scipy.signal import welch
 
-    _positive("--airspeed", airspeed)
-    _positive("--duration", duration)
-    _positive("--dt", dt)
-    _positive("--span", span)
-    _positive("--height", height, allow_zero=True)
-    if seed < 0:
-        raise click.BadParameter(f"must be >= 0; got {seed}", param_hint="--seed")
     config = _load(preset)
     if config.needs_height and height is None:
         raise click.BadParameter(f"preset {config.name!r} ({config.model}) needs --height",
                                  param_hint="--height")
     n = int(round(duration / dt))
-    if n < 64:
-        raise click.BadParameter(f"--duration/--dt gives {n} samples; need at least 64",
-                                 param_hint="--duration")
+    if not 64 <= n <= MAX_SAMPLES:
+        raise click.BadParameter(f"--duration/--dt gives {n} samples; expected 64 to "
+                                 f"{MAX_SAMPLES}", param_hint="--duration")
     try:
         turbulence = config.build(height_m=height, span_m=span, seed=seed)
     except ValueError as exc:
