@@ -247,6 +247,8 @@ def test_noise_is_reproducible_and_its_own_stream(run_result):
         (["--video", "approach.gif"], "unsupported file type '.gif'; expected .mp4, .avi, .png"),
         (["--video", "approach"], "unsupported file type"),
         (["--video", "."], "is a directory"),
+        # /proc takes no new files, even from root (for whom a chmod'ed folder is writable).
+        (["--video", "/proc/approach.mp4"], "'/proc' is not writable"),
         (["--video", "a.mp4", "--video-fps", "0"], "--video-fps"),
         (["--video-fps", "5"], "--video-fps needs --video"),
     ],
@@ -312,6 +314,52 @@ def test_missing_pyrender_drops_the_visible_panel_with_one_warning(run_result, t
     render_video(run_result, SCENARIO, tmp_path / "b.mp4", 5.0, panel_width_px=PANEL_PX,
                  warn=said.append)
     assert len(said) == 1 and "SWIR panel alone" in said[0]
+
+
+class _SilentWriter:
+    """An OpenCV VideoWriter on a full disk: it opens, takes every frame and writes nothing."""
+
+    def __init__(self, *args, **kwargs):
+        pass
+
+    def isOpened(self):  # noqa: N802 (OpenCV's name)
+        return True
+
+    def write(self, image):
+        pass
+
+    def release(self):
+        pass
+
+
+@pytest.mark.parametrize("suffix", [".mp4", ".png"])
+def test_a_video_that_is_not_written_is_an_error_not_a_success(run_result, tmp_path, capsys,
+                                                                monkeypatch, suffix):
+    import click
+
+    monkeypatch.setattr(cv2, "VideoWriter", _SilentWriter)
+    monkeypatch.setattr(cv2, "imwrite", lambda *a, **k: False)  # what it returns on failure
+    path = tmp_path / f"approach{suffix}"
+    with pytest.raises(click.UsageError, match="no video") as exc:
+        render_video_cli(run_result, SCENARIO, path, 5.0, quiet=True)
+    assert str(path) in exc.value.format_message()
+    assert "video:" not in capsys.readouterr().out  # no success line
+    assert list(tmp_path.iterdir()) == []  # neither the file nor its temporary
+
+
+def test_an_empty_file_from_the_writer_is_an_error(run_result, tmp_path, monkeypatch):
+    class EmptyWriter(_SilentWriter):
+        def __init__(self, name, *args, **kwargs):
+            self.name = name
+
+        def release(self):
+            open(self.name, "wb").close()
+
+    monkeypatch.setattr(cv2, "VideoWriter", EmptyWriter)
+    with pytest.raises(VideoError, match="nothing was written"):
+        with ApproachVideo(run_result, SCENARIO, panel_width_px=PANEL_PX, visible=False) as v:
+            v.write(tmp_path / "approach.avi", 5.0)
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_a_run_without_series_reports_no_video(tmp_path, capsys):

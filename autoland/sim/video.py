@@ -112,9 +112,33 @@ def check_video_path(path: str | os.PathLike, will_create: tuple = ()) -> Path:
         return p
     if not parent.is_dir():
         raise VideoError(f"{str(p)!r}: folder {str(parent)!r} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise VideoError(f"{str(p)!r}: folder {str(parent)!r} is not writable")
+    # A probe file, not os.access: access() says yes to root on a read-only file system.
+    probe = parent / f".autoland-probe-{os.getpid()}"
+    try:
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise VideoError(f"{str(p)!r}: folder {str(parent)!r} is not writable "
+                         f"({exc.strerror or exc})") from None
     return p
+
+
+def _publish(tmp: Path, path: Path) -> int:
+    """Move a finished ``tmp`` file to ``path``; its size [bytes].
+
+    OpenCV's writers do not report a failed write (a full disk, a folder gone): a file that
+    is missing or empty after the writer is released is the only sign, and is an error.
+    """
+    size = tmp.stat().st_size if tmp.is_file() else 0
+    if size == 0:
+        tmp.unlink(missing_ok=True)
+        raise VideoError(f"{path}: nothing was written (disk full or folder not writable?)")
+    try:
+        os.replace(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise VideoError(f"{path}: cannot write: {exc.strerror or exc}") from None
+    return size
 
 
 def check_fps(fps: float) -> float:
@@ -733,12 +757,17 @@ class ApproachVideo:
         if suffix in STILL_SUFFIXES:
             t = self.default_still_time() if still_t_s is None else float(still_t_s)
             img = self.render_frame(t).image
-            if not cv2.imwrite(str(tmp), img):
+            try:
+                ok = cv2.imwrite(str(tmp), img)
+            except cv2.error:
+                ok = False
+            if not ok:
+                tmp.unlink(missing_ok=True)
                 raise VideoError(f"{path}: could not write the PNG")
-            os.replace(tmp, path)
+            size = _publish(tmp, path)
             if progress is not None:
                 progress(1)
-            return VideoInfo(path, 1, fps, w, h, self.has_visible, path.stat().st_size)
+            return VideoInfo(path, 1, fps, w, h, self.has_visible, size)
         times = frame_times(self.result.series, fps)
         fourcc = cv2.VideoWriter_fourcc(*VIDEO_CODECS[suffix])
         # OpenCV's default MPEG-4 bitrate keeps the sensor noise nearly losslessly (~9 Mbit/s
@@ -761,8 +790,8 @@ class ApproachVideo:
             tmp.unlink(missing_ok=True)
             raise
         writer.release()
-        os.replace(tmp, path)
-        return VideoInfo(path, len(times), fps, w, h, self.has_visible, path.stat().st_size)
+        size = _publish(tmp, path)
+        return VideoInfo(path, len(times), fps, w, h, self.has_visible, size)
 
 
 def render_video(result, scenario, path: str | os.PathLike, fps: float = DEFAULT_FPS, *,
@@ -819,8 +848,9 @@ def render_video_cli(result, scenario, path: str | os.PathLike, fps: float,
     """``autoland fly --video``: render with a progress bar on stderr (a terminal's, unless
     ``quiet``); report one line on stdout.
 
-    A run without a time series (it failed before flying) or a writer that will not open is
-    reported on stderr and returns None; the run's own exit status is left alone.
+    A run without a time series (it failed before flying) is reported on stderr and returns
+    None. A video that cannot be written is a :class:`click.UsageError` (exit status 2), so
+    a failed write never reads as success.
 
     Parameters
     ----------
@@ -834,6 +864,11 @@ def render_video_cli(result, scenario, path: str | os.PathLike, fps: float,
         Frame rate [frames/s].
     quiet : bool
         No progress bar.
+
+    Raises
+    ------
+    click.UsageError
+        The video could not be written.
     """
     import sys
 
@@ -859,8 +894,7 @@ def render_video_cli(result, scenario, path: str | os.PathLike, fps: float,
                                        show_eta=True, show_pos=True) as bar:
                     info = video.write(path, fps, progress=bar.update)
     except VideoError as exc:
-        warn(f"warning: no video: {exc}")
-        return None
+        raise click.UsageError(f"no video: {exc}") from None
     size = info.size_bytes / 1e6
     what = "still" if still else f"{info.n_frames} frames at {info.fps:g} fps"
     click.echo(f"  video: {info.path} ({what}, {info.width_px}x{info.height_px}, {size:.1f} MB"
