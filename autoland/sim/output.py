@@ -11,6 +11,7 @@ import numpy as np
 
 from autoland.sim.loop import RunResult
 from autoland.sim.recorder import STAGES
+from autoland.sim.summary_schema import complete_summary
 
 
 def _jsonable(value):
@@ -29,14 +30,23 @@ def _jsonable(value):
 
 
 def summary_dict(result: RunResult) -> dict:
-    """The summary with plain JSON types (NaN becomes null).
+    """The summary with every key of the run-summary schema, in plain JSON types.
+
+    The keys are those of :data:`autoland.sim.summary_schema.SUMMARY_FIELDS`, as in a
+    campaign's store: a key the run did not measure has the schema's default (NaN becomes
+    null); ``json`` fields stay structured here (the store holds them as ``<name>_json``).
 
     Parameters
     ----------
     result : RunResult
         The run.
+
+    Raises
+    ------
+    KeyError
+        For a summary key without a schema entry (an error of the code, as in the store).
     """
-    return _jsonable(result.summary)
+    return _jsonable(complete_summary(result.summary))
 
 
 def _atomic_write(path: Path, data: bytes) -> None:
