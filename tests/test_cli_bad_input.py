@@ -92,6 +92,9 @@ BAD_CONSTELLATIONS = {
     "huge-power.toml": "\n".join([
         _beacon(1, "[300.0, 0.5, -20.0]", "power_w = 1e300\n"),
         _beacon(2, "[300.0, 0.5, 20.0]"), _beacon(3, "[620.0, 4.0, 0.0]")]),
+    "wide-beam.toml": "\n".join([
+        _beacon(1, "[300.0, 0.5, -20.0]", 'pattern = "gaussian"\nhalf_angle_deg = 100.0\n'),
+        _beacon(2, "[300.0, 0.5, 20.0]"), _beacon(3, "[620.0, 4.0, 0.0]")]),
     "not-toml.toml": "[[beacon]\nid = ",
     "not-utf8.toml": b"name = \"\xff\xfe\"\n",
 }
@@ -162,3 +165,48 @@ def test_the_ranges_are_stated_and_finite():
         if isinstance(param.type, Ranged):
             low, high, unit = param.type.range
             assert math.isfinite(low) and math.isfinite(high) and low < high and unit, flag
+
+
+# Mutations of the shipped layout files: (text replaced, replacement); None: the whole file.
+AREA_MUTATIONS = {
+    "area-nan-budget": ("total_w = 6.0", "total_w = nan"),
+    "area-huge-power": ("max_per_beacon_w = 5.0", "max_per_beacon_w = 1e9"),
+    "area-far": ("z_m = [-60.0, -17.0]", "z_m = [-1e300, -17.0]"),
+    "area-negative-beam": ("half_angle_deg = 20.0", "half_angle_deg = -5.0"),
+    "area-wide-beam": ("half_angle_deg = 20.0", "half_angle_deg = 100.0"),
+    "area-nan-pointing": ("pointing_deg = [0.0, 3.0]", "pointing_deg = [nan, 3.0]"),
+    "area-not-a-table": (None, 'name = "x"\narea = [1]\n'),  # a whole file
+}
+PATH_MUTATIONS = {
+    "path-far": ("position_m = [-40.0, -1.5, 0.5]", "position_m = [-1e300, -1.5, 0.5]"),
+    "path-nan-altitude": ("frame_altitude_m = 1500.0", "frame_altitude_m = nan"),
+    "path-nan-mount": ("pitch_deg = 0.0", "pitch_deg = nan"),
+    "path-points": ("points = 40", "points = 100000000"),
+}
+
+
+@pytest.mark.parametrize("kind", ["area", "path"])
+def test_every_bad_layout_file_exits_2_with_one_line_naming_the_file(kind, tmp_path, capsys):
+    if kind == "area":
+        source = (ROOT / "layout-areas" / "uav-strip.toml").read_text()
+        mutations, option = AREA_MUTATIONS, "--area"
+    else:
+        source = (ROOT / "layout-paths" / "drogue-contact.toml").read_text()
+        mutations, option = PATH_MUTATIONS, "--path"
+    out = tmp_path / "out"
+    failures = []
+    for name, (old, new) in mutations.items():
+        assert old is None or old in source, f"{name}: the shipped file changed"
+        path = tmp_path / f"{name}.toml"
+        path.write_text(new if old is None else source.replace(old, new, 1))
+        if kind == "area":
+            argv = ["layout", "optimize", "--beacons", "3", "--area", str(path),
+                    "--visibility", "2000", "--out", f"{out}.toml"]
+        else:
+            argv = ["layout", "evaluate", "drogue-8", "--path", str(path), "--out", str(out)]
+        code, lines, err = _run(argv, capsys)
+        if not (code == 2 and len(lines) == 1 and option in lines[0] and path.name in lines[0]
+                and "Traceback" not in err):
+            failures.append((name, code, err[-300:]))
+    assert not failures, failures
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(f"{m}.toml" for m in mutations)

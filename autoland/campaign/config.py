@@ -544,6 +544,7 @@ def constellation_problem(name: str, for_vision: bool = True) -> str | None:
     ``for_vision``, it has fewer than 3 beacons or they are collinear (no pose from them)."""
     from autoland.constellation import load_constellation
     from autoland.data import resolve_preset
+    from autoland.sensor.radiometry import Emitter
 
     if not (safe_name(name) or name.endswith(".toml")):
         return f"constellation {name[:60]!r}: expected {_REFERENCE_HELP}"
@@ -574,6 +575,10 @@ def constellation_problem(name: str, for_vision: bool = True) -> str | None:
         if power is not None and not 0.0 < power <= SCENARIO_RANGES["beacon_power"][1]:
             return f"{name}: beacon {beacon.id}: power_w must be > 0 and at most " \
                    f"{SCENARIO_RANGES['beacon_power'][1]:g} W, got {power!r}"
+        try:  # the radiometric fields the sensor reads (source, pattern, beam angles)
+            Emitter.from_beacon(beacon)
+        except (TypeError, ValueError) as exc:
+            return f"{name}: {_one_line(exc)}"
     if for_vision:
         if len(const) < 3:
             return f"{name}: {len(const)} beacon(s); a vision navigator needs at least 3"

@@ -204,19 +204,63 @@ def _fail(path, key, expected) -> AreaError:
     return AreaError(f"{path}: key {key!r}: expected {expected}")
 
 
+_REACH_M = 1e5  # an area or runway beyond 100 km is a typing error (as a beacon's position)
+_MAX_POWER_W = 1000.0  # per beacon, the scenario's beacon_power range
+_MAX_BEACONS = 12  # the most `autoland layout optimize` places
+
+
 def _pair(path, key, value) -> tuple[float, float]:
     if (not isinstance(value, list) or len(value) != 2
             or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                       and math.isfinite(v) for v in value) or not value[0] <= value[1]):
-        raise _fail(path, key, "[low, high] with low ≤ high [m]")
+                       and math.isfinite(v) and abs(v) <= _REACH_M for v in value)
+            or not value[0] <= value[1]):
+        raise _fail(path, key, f"[low, high] with low ≤ high, within ±{_REACH_M:g} m")
     return float(value[0]), float(value[1])
 
 
-def _number(path, key, value, low=0.0) -> float:
+def _number(path, key, value, low=0.0, high=_REACH_M) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= low \
-            or not math.isfinite(value):
-        raise _fail(path, key, f"a number ≥ {low:g}")
+            or not math.isfinite(value) or value > high:
+        raise _fail(path, key, f"a number {low:g} to {high:g}")
     return float(value)
+
+
+def _check_template(path, template: dict[str, Any]) -> None:
+    """The beacon template's radiometric fields make an emitter (what a layout's beacons get)."""
+    from autoland.constellation import Beacon
+    from autoland.sensor.radiometry import Emitter
+
+    for key, value in template.items():
+        values = value if isinstance(value, list) else [value]
+        numbers = [v for v in values if isinstance(v, (int, float)) and not isinstance(v, bool)]
+        if not all(math.isfinite(v) for v in numbers):
+            raise _fail(path, f"beacon.{key}", "finite numbers")
+    try:
+        Emitter.from_beacon(Beacon("template", np.zeros(3), dict(template)))
+    except (TypeError, ValueError) as exc:
+        raise AreaError(f"{path}: key 'beacon': {exc}") from None
+
+
+def _box(path, i: int, e: Any, length: float | None, width: float | None,
+         clearance: float) -> Box:
+    """Area ``i`` of the file, clear of the paved runway (when the file has one)."""
+    where = f"area[{i}]"
+    if not isinstance(e, dict):
+        raise _fail(path, where, "a table ([[area]] in TOML)")
+    extra = sorted(set(e) - {"name", "x_m", "z_m", "height_m"})
+    if extra:
+        raise _fail(path, f"{where}.{extra[0]}", "name, x_m, z_m or height_m")
+    box = Box(str(e.get("name", f"area{i + 1}")), _pair(path, f"{where}.x_m", e.get("x_m")),
+              _pair(path, f"{where}.z_m", e.get("z_m")),
+              _pair(path, f"{where}.height_m", e.get("height_m", [0.5, 0.5])))
+    if length is not None:
+        c = clearance
+        overlap_x = box.x_m[0] < length + c and box.x_m[1] > -c
+        overlap_z = box.z_m[0] < width / 2 + c and box.z_m[1] > -(width / 2 + c)
+        if overlap_x and overlap_z:
+            raise _fail(path, where, f"an area at least {c:g} m clear of the paved runway "
+                        f"(0 ≤ X ≤ {length:g} m, |Z| ≤ {width / 2:g} m)")
+    return box
 
 
 def load_areas(file: str | Path) -> AllowedAreas:
@@ -256,11 +300,12 @@ def load_areas(file: str | Path) -> AllowedAreas:
     if extra:
         raise _fail(path, f"power.{extra[0]}", "total_w, max_per_beacon_w or min_per_beacon_w")
     budget = PowerBudget(
-        total_w=_number(path, "power.total_w", pw.get("total_w", 6.0), 1e-6),
+        total_w=_number(path, "power.total_w", pw.get("total_w", 6.0), 1e-6,
+                        _MAX_BEACONS * _MAX_POWER_W),
         max_per_beacon_w=_number(path, "power.max_per_beacon_w",
-                                 pw.get("max_per_beacon_w", 5.0), 1e-6),
+                                 pw.get("max_per_beacon_w", 5.0), 1e-6, _MAX_POWER_W),
         min_per_beacon_w=_number(path, "power.min_per_beacon_w",
-                                 pw.get("min_per_beacon_w", 0.5)),
+                                 pw.get("min_per_beacon_w", 0.5), 0.0, _MAX_POWER_W),
     )
     if budget.min_per_beacon_w > budget.max_per_beacon_w:
         raise _fail(path, "power.min_per_beacon_w", "≤ power.max_per_beacon_w")
@@ -270,26 +315,11 @@ def load_areas(file: str | Path) -> AllowedAreas:
     extra = sorted(set(template) - _RADIOMETRIC)
     if extra:
         raise _fail(path, f"beacon.{extra[0]}", f"one of {sorted(_RADIOMETRIC)}")
+    _check_template(path, template)
     entries = raw.get("area")
     if not isinstance(entries, list) or not entries:
         raise _fail(path, "area", "a non-empty array of [[area]] tables")
-    boxes = []
-    for i, e in enumerate(entries):
-        where = f"area[{i}]"
-        extra = sorted(set(e) - {"name", "x_m", "z_m", "height_m"})
-        if extra:
-            raise _fail(path, f"{where}.{extra[0]}", "name, x_m, z_m or height_m")
-        box = Box(str(e.get("name", f"area{i + 1}")), _pair(path, f"{where}.x_m", e.get("x_m")),
-                  _pair(path, f"{where}.z_m", e.get("z_m")),
-                  _pair(path, f"{where}.height_m", e.get("height_m", [0.5, 0.5])))
-        if length is not None:
-            c = clearance
-            overlap_x = box.x_m[0] < length + c and box.x_m[1] > -c
-            overlap_z = box.z_m[0] < width / 2 + c and box.z_m[1] > -(width / 2 + c)
-            if overlap_x and overlap_z:
-                raise _fail(path, where, f"an area at least {c:g} m clear of the paved runway "
-                            f"(0 ≤ X ≤ {length:g} m, |Z| ≤ {width / 2:g} m)")
-        boxes.append(box)
+    boxes = [_box(path, i, e, length, width, clearance) for i, e in enumerate(entries)]
     return AllowedAreas(
         name=str(raw.get("name", path.stem)), boxes=tuple(boxes), power=budget, frame=frame,
         runway_length_m=length, runway_width_m=width, clearance_m=clearance,

@@ -571,12 +571,15 @@ def _fail(path: Path, key: str, expected: str) -> PathError:
     return PathError(f"{path}: key {key!r}: expected {expected}")
 
 
+_REACH = 1e5  # a position beyond 100 km (or an angle beyond it in deg) is a typing error
+
+
 def _number_list(path: Path, key: str, value, n: int | None = None) -> list[float]:
     if (not isinstance(value, list) or (n is not None and len(value) != n)
             or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                       and math.isfinite(v) for v in value)):
+                       and math.isfinite(v) and abs(v) <= _REACH for v in value)):
         what = f"{n} finite numbers" if n else "a list of finite numbers"
-        raise _fail(path, key, what)
+        raise _fail(path, key, f"{what} within ±{_REACH:g}")
     return [float(v) for v in value]
 
 
@@ -631,6 +634,8 @@ def load_path(file: str | Path) -> PathFile:
         raise _fail(path, "waypoint", "an array of at least two [[waypoint]] tables")
     pos, att = [], []
     for i, w in enumerate(wps):
+        if not isinstance(w, dict):
+            raise _fail(path, f"waypoint[{i}]", "a table ([[waypoint]] in TOML)")
         extra = sorted(set(w) - {"position_m", "ypr_deg"})
         if extra:
             raise _fail(path, f"waypoint[{i}].{extra[0]}", "position_m or ypr_deg")
