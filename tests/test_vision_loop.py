@@ -134,8 +134,8 @@ def test_no_landing_on_dead_reckoning_without_the_beacons():
                      nav_options={"faults": {"gps_fault": "jam",
                                              "start": {"distance_m": 1000.0}}}))
     s = r.summary
-    # The beacons give at most a few fixes in the whole approach (a first glimpse 330 m out,
-    # after the gate's ~230 m, or none): never enough to make the navigation landing grade.
+    # The beacons give at most a few fixes in the whole approach (two, 330 m out, 100 m
+    # before the gate at ~230 m): never enough to make the navigation landing grade.
     assert s["vision_fixes"] <= 5, s["vision_fixes"]
     assert s["go_around"] and "lateral PL" in s["reason"] and "decision height" in s["reason"], s
     assert float(s["reason"].split("lateral PL ")[1].split(" m")[0]) > limit
