@@ -121,14 +121,17 @@ def _measured_against_header(path, family, design_v):
     return obj(ev_paper) / obj(ev_opt), ev_opt
 
 
+# The shipped optimised layouts were searched while the beacon visibility and power law used a
+# -4 deg camera mount of their own; with the mount the airframe carries (0 deg, its profile)
+# optimised-3's 9 m mast beacon leaves the view 32-45 m before touchdown on one design path.
+DUE_FOR_REOPTIMISING = pytest.mark.xfail(strict=True, reason=(
+    "shipped optimised layouts designed for a -4 deg camera mount; with the profile's 0 deg "
+    "mount the objective is 1012 m ('blind'): re-optimise with the commands in their headers"))
+
+
 @pytest.mark.skipif(not (ROOT / "beacons" / "optimised-3.toml").is_file(),
                     reason="optimised layout not generated")
-@pytest.mark.xfail(strict=True, reason=(
-    "the shipped optimised layouts were searched while the beacon visibility and power law "
-    "used a -4 deg camera mount of their own; with the mount the airframe carries (0 deg, its "
-    "profile) optimised-3's 9 m mast beacon leaves the view 32-45 m before touchdown on one "
-    "design path (objective 1012 m 'blind'): the layouts are due for re-optimising with the "
-    "commands in their headers"))
+@DUE_FOR_REOPTIMISING
 def test_shipped_optimised_layout_beats_paper_3_by_the_documented_factor():
     """beacons/optimised-3.toml against paper-3 on the design family at the design visibility:
     the improvement stated in its header (measured when it was written) holds."""
@@ -166,12 +169,7 @@ def _three(tmp_path, name, positions_m, powers_w):
     return load_constellation(path)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "the shipped optimised layouts were searched while the beacon visibility and power law "
-    "used a -4 deg camera mount of their own; with the mount the airframe carries (0 deg, its "
-    "profile) optimised-3's 9 m mast beacon leaves the view 32-45 m before touchdown on one "
-    "design path (objective 1012 m 'blind'): the layouts are due for re-optimising with the "
-    "commands in their headers"))
+@DUE_FOR_REOPTIMISING
 def test_acquisition_check_refuses_a_layout_whose_pairs_are_all_oblique(tmp_path):
     """A layout the gust-corridor search returns without the acquisition check: a near pair
     18 m apart along the runway and a far beacon on the centreline. Its bound is half
@@ -203,12 +201,7 @@ def test_acquisition_check_refuses_a_layout_whose_pairs_are_all_oblique(tmp_path
 
 
 @pytest.mark.skipif(not GUST.is_file(), reason="gust-corridor layout not generated")
-@pytest.mark.xfail(strict=True, reason=(
-    "the shipped optimised layouts were searched while the beacon visibility and power law "
-    "used a -4 deg camera mount of their own; with the mount the airframe carries (0 deg, its "
-    "profile) optimised-3's 9 m mast beacon leaves the view 32-45 m before touchdown on one "
-    "design path (objective 1012 m 'blind'): the layouts are due for re-optimising with the "
-    "commands in their headers"))
+@DUE_FOR_REOPTIMISING
 def test_gust_corridor_layout_beats_paper_3_on_its_design_family():
     """beacons/optimised-3-gust.toml was designed at a lower visibility, from a shorter start
     and with pitch/roll excursions in the corridor; its header says which. On that design
