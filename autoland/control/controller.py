@@ -94,6 +94,7 @@ class LandingController:
         self._crab_mean = 0.0
         self._pitch_cmd: float | None = None
         self._crab0 = 0.0
+        self._yaw_decrab0 = 0.0
         self.gate: dict[str, float] = {}
         self.go_around_reason = ""
         self.go_around_wheel_height_m = math.nan
@@ -189,6 +190,7 @@ class LandingController:
                     return
                 if m.mode.phase == "flare" and h <= ap.decrab_height_m:
                     self._crab0 = wrap(nav.ypr_rad[0] - nav.track_rad)
+                    self._yaw_decrab0 = nav.ypr_rad[0]
                     m.transition(t, "landing", "flare", "decrab", "decrab-height")
                 if main:
                     self.touchdown_t_s = t
@@ -277,7 +279,11 @@ class LandingController:
             )
             if mode.stage == "landing":
                 roll_limit = g["flare_roll_limit_rad"]
-                sink_cmd = h / self.flare_tau_s + ap.touchdown_sink_m_s
+                # The law is read at the height the wheels will have one path lag ahead: the
+                # attitude-to-path response trails the command, and without the lead the sink
+                # arrives late and the touchdown is harder than the law's target.
+                h_law = h + g.get("flare_lead_s", 0.0) * nav.velocity_m_s[1]
+                sink_cmd = h_law / self.flare_tau_s + ap.touchdown_sink_m_s
                 if nav.position_m[0] > ap.aim_point_x_m + g.get("plant_past_aim_m", math.inf):
                     # Past the aim point with the wheels still up: a firmer sink plants the
                     # aircraft in the zone instead of letting it float down the runway.
@@ -309,8 +315,14 @@ class LandingController:
             # Wing low: once the crab is taken out the side force of the sideslip must be
             # held by bank, fast, from the cross-runway velocity and offset directly.
             vz = nav.velocity_m_s[2]
+            # The crab kicked out so far is sideslip into the wind; the bank that holds its
+            # side force enters directly (an airframe figure: bank per radian of steady
+            # sideslip), so the feedback only trims the drift instead of building it first.
+            kicked = wrap(self._yaw_decrab0 - yaw)
             cmd.roll_rad = clamp(
-                -g["k_decrab_vz_rad_per_m_s"] * vz - g["k_decrab_z_rad_per_m"] * self.dev.dz_m,
+                g.get("k_decrab_bank_per_rad", 0.0) * kicked
+                - g["k_decrab_vz_rad_per_m_s"] * vz
+                - g["k_decrab_z_rad_per_m"] * self.dev.dz_m,
                 -roll_limit,
                 roll_limit,
             )
@@ -331,7 +343,10 @@ class LandingController:
         # At constant angle of attack the attitude moves with the path, so the commanded path's
         # change from the glide path enters the attitude directly (the flare's rotation is
         # commanded, not left to the error to build up).
-        ff = g.get("k_gamma_ff", 0.0) * (cmd.flight_path_rad + ap.glide_path_rad)
+        # In the flare the commanded path comes from the height law, not from the navigator's
+        # glide-path deviation, so the feed-forward can have a gain of its own there.
+        k_ff = g.get("k_gamma_ff_flare" if mode.stage == "landing" else "k_gamma_ff", 0.0)
+        ff = k_ff * (cmd.flight_path_rad + ap.glide_path_rad)
         pitch_cmd = self.trim_pitch_rad + ff + k_gamma * gamma_err + self.gamma_pi.integral
         pitch_floor = g["pitch_min_rad"]
         if mode.stage == "landing":
