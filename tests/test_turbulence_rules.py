@@ -325,7 +325,7 @@ def test_surface_layer_w_follows_mil_low_altitude_structure():
 # docstrings are checked once that lands). Private modules (a leading underscore) and click
 # commands (documented by their --help) are not checked.
 _DOC_PENDING = ("autoland.nav", "autoland.control", "autoland.campaign", "autoland.report",
-                "autoland.flight.profile", "autoland.sim.loop")
+                "autoland.flight.profile")
 
 
 def _package_callables():
@@ -367,5 +367,6 @@ def test_every_public_callable_of_the_package_documents_every_argument():
     # The walk reaches every layer (a broken walk would check nothing).
     for q in ("autoland.frames.project_points", "autoland.layout.evaluate.evaluate",
               "autoland.pose.solver.solve", "autoland.sensor.camera.Camera.project",
-              "autoland.sim.video.render_video", "autoland.turbulence.dryden.DrydenTurbulence"):
+              "autoland.sim.video.render_video", "autoland.turbulence.dryden.DrydenTurbulence",
+              "autoland.sim.loop.run", "autoland.sim.result.RunResult.write"):
         assert q in checked, q

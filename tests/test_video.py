@@ -5,6 +5,7 @@ recorder's columns) so that rendering stays at a few frames; one flies a short r
 through the CLI. Panels are small (160 px wide) except where the native panel is the point.
 """
 
+import dataclasses
 import json
 import math
 import subprocess
@@ -15,8 +16,8 @@ import numpy as np
 import pytest
 
 from autoland.rng import module_rngs, run_seed_sequence
-from autoland.sim.loop import RunResult
 from autoland.sim.recorder import STAGES
+from autoland.sim.result import RunResult, VisionFrame, VisionLog
 from autoland.sim.scenario import Scenario
 from autoland.sim.video import (
     ApproachVideo,
@@ -64,23 +65,13 @@ def synthetic_run(detections: bool = True) -> RunResult:
             {"t_s": 0.3, "stage": "final", "section": "glide-path", "phase": "track"},
         ],
     }
-    det = {}
+    frames = []
     if detections:
-        tc = np.arange(0.0, DURATION_S, 0.04)
-        n = len(tc)
-        det = {
-            "t_s": list(tc),
-            "tracking": [i > 0 for i in range(n)],
-            "n_found": [3] * n,
-            "has_fix": [True] * n,
-            "accepted": [i != 5 for i in range(n)],
-            "range_m": [0.0] * n,
-            "fix_err_x_m": [0.0] * n,
-            "fix_err_y_m": [0.0] * n,
-            "fix_err_z_m": [0.0] * n,
-            "reason": [""] * n,
-        }
-    return RunResult(summary=summary, series=series, detections=det)
+        # Camera frames at 25 Hz without the centroids they were solved from.
+        frames = [VisionFrame(t_s=float(tc), tracking=i > 0, n_found=3, has_fix=True,
+                              accepted=i != 5, range_m=0.0, fix_error_m=(0.0, 0.0, 0.0))
+                  for i, tc in enumerate(np.arange(0.0, DURATION_S, 0.04))]
+    return RunResult(summary=summary, series=series, vision=VisionLog(tuple(frames)))
 
 
 SCENARIO = Scenario(navigator="vision-ins", vision=VisionConfig(visibility_m=10000.0), seed=3)
@@ -196,14 +187,13 @@ def test_the_runs_own_centroids_are_ringed_when_it_recorded_them():
     """Recorded centroids (u_px, v_px, beacon_ids) are ringed as they are -- here deliberately
     off the beacons' images, so that a re-detection could not pass -- at the run's latest
     camera frame at or before the video frame."""
-    run = synthetic_run()
-    n = len(run.detections["t_s"])
+    plain = synthetic_run()
     base = np.array([[100.0, 200.0], [300.0, 250.0], [500.0, 260.0]])
-    run.detections.update(
-        beacon_ids=[["M1", "M2", "M3"]] * n,
-        u_px=[list(base[:, 0] + i) for i in range(n)],
-        v_px=[list(base[:, 1]) for _ in range(n)],
-    )
+    frames = tuple(
+        dataclasses.replace(f, beacon_ids=("M1", "M2", "M3"), u_px=tuple(base[:, 0] + i),
+                            v_px=tuple(base[:, 1]))
+        for i, f in enumerate(plain.vision))
+    run = dataclasses.replace(plain, vision=VisionLog(frames))
     with ApproachVideo(run, SCENARIO, panel_width_px=PANEL_PX, visible=False) as v:
         f = v.render_frame(0.3)  # camera frames every 0.04 s: the latest is frame 7 (0.28 s)
     # The 640×512 sensor shown on a PANEL_PX × 128 panel: both grids span the same area with

@@ -29,8 +29,8 @@ def test_gps_denied_vision_landing(fidelity):
     assert abs(s["touchdown_z_m"]) < 0.5
     assert s["vision_fixes"] > 0.9 * s["vision_frames"]
     assert s["vision_first_fix_range_m"] > 1000.0
-    d = r.detections
-    assert len(d["t_s"]) == s["vision_frames"] and any(d["tracking"])
+    assert len(r.vision) == s["vision_frames"] and any(f.tracking for f in r.vision)
+    assert r.vision.n_fixes == s["vision_fixes"]
     _assert_centroids_are_the_beacon_images(r, fidelity)
 
 
@@ -50,21 +50,21 @@ def _assert_centroids_are_the_beacon_images(r, fidelity):
     pipe = VisionPipeline(VisionConfig(visibility_m=2000.0, fidelity=fidelity), mount,
                           rngs["sensor"], rngs["vision"])
     ids = pipe.constellation.ids
-    d, ser = r.detections, r.series
+    ser = r.series
     checked = 0
-    for k in range(0, len(d["t_s"]), 7):
-        if not d["has_fix"][k]:
+    for frame in r.vision.frames[::7]:
+        if not frame.has_fix:
             continue
-        assert len(d["beacon_ids"][k]) == len(d["u_px"][k]) == d["n_found"][k] >= 3
-        i = int(np.argmin(np.abs(ser["t_s"] - d["t_s"][k])))
-        assert abs(ser["t_s"][i] - d["t_s"][k]) < 1e-6
+        assert len(frame.beacon_ids) == len(frame.u_px) == frame.n_found >= 3
+        i = int(np.argmin(np.abs(ser["t_s"] - frame.t_s)))
+        assert abs(ser["t_s"][i] - frame.t_s) < 1e-6
         ypr = np.radians([ser["yaw_deg"][i], ser["pitch_deg"][i], ser["roll_deg"][i]])
         pose = frames.camera_pose_from_body([ser["x_m"][i], ser["y_m"][i], ser["z_m"][i]], ypr,
                                             mount)
         uv_true = pipe.camera.project(pipe.beacons_m, pose)[0]
-        rows = [ids.index(b) for b in d["beacon_ids"][k]]
-        got = np.column_stack([d["u_px"][k], d["v_px"][k]])
-        assert np.abs(got - uv_true[rows]).max() < 1.5, (d["t_s"][k], got, uv_true[rows])
+        rows = [ids.index(b) for b in frame.beacon_ids]
+        got = frame.uv_px
+        assert np.abs(got - uv_true[rows]).max() < 1.5, (frame.t_s, got, uv_true[rows])
         checked += 1
     assert checked > 50
     # The recorded estimation errors are navigation minus truth.
@@ -109,7 +109,7 @@ def test_camera_latency_fixes_are_fused_at_their_time_of_validity():
     assert s["success"], s["reason"]
     assert s["nav_error_at_gate_m"] < 0.5
     assert s["vision_fixes"] > 0.9 * s["vision_frames"]
-    t = np.asarray(r.detections["t_s"])
+    t = r.vision.times_s()
     frame_index = t * 25.0
     # the loop's 60 Hz tick quantises capture times to within one tick of the 25 Hz grid
     assert np.all(np.abs(frame_index - np.round(frame_index)) * 0.04 < 1.0 / 60.0 + 1e-9)

@@ -191,7 +191,6 @@ def rerun_cmd(results_dir, run_index, out_dir):
     time series and the `autoland fly` plots."""
     from autoland.campaign.config import campaign_from_raw
     from autoland.sim.loop import run
-    from autoland.sim.output import write_run
 
     store = ResultStore(results_dir)
     try:
@@ -212,7 +211,7 @@ def rerun_cmd(results_dir, run_index, out_dir):
     out = Path(out_dir) if out_dir else Path(results_dir) / f"rerun-{run_index}"
     check_writable(out, "--out")
     result = run(campaign.scenario(run_index))
-    write_run(result, out)
+    result.write(out)
     s = result.summary
     click.echo(f"run {run_index}: {'LANDED' if s['success'] else 'FAILED: ' + s['reason']} → {out}")
 

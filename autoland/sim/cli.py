@@ -274,7 +274,6 @@ def cli(
         vision=vision,
     )
     from autoland.sim.loop import run
-    from autoland.sim.output import write_run
 
     def progress(t_s, stage):
         if not quiet and sys.stderr.isatty():
@@ -283,7 +282,7 @@ def cli(
     result = run(scenario, progress=progress)
     if not quiet and sys.stderr.isatty():
         click.echo("", err=True)
-    paths = write_run(result, out_dir, plot=not no_plot)
+    paths = result.write(out_dir, plot=not no_plot)
     s = result.summary
     status = "LANDED" if s["success"] else f"FAILED: {s['reason']}"
     click.echo(f"{s['aircraft']}: {status}")

@@ -2,8 +2,15 @@
 
 FDM at 120 Hz (turbulence sampled and handed to JSBSim every FDM step), navigation and
 controller every ``controller_divisor`` steps. A run that fails (no trim, divergence, NaN, an
-exception in a module) is a :class:`RunResult` with a reason, never an exception out of
-:func:`run`.
+exception in a module) is a :class:`~autoland.sim.result.RunResult` with a reason, never an
+exception out of :func:`run`.
+
+The pieces: :class:`_Flight` holds the run's modules (built by its constructor) and advances
+one controller tick per :meth:`_Flight.step` (navigation, the camera's fixes through
+:class:`_VisionQueue`, the controller, the :class:`~autoland.sim.recorder.Recorder`, the FDM
+sub-steps with their gusts from :class:`_Gusts` and the contact watch of :class:`_Judge`);
+:meth:`_Flight.outcome` and :func:`_limit_reason` are the stop conditions, and
+:func:`_summary` turns the finished flight into the summary, verdict and logs.
 """
 
 from __future__ import annotations
@@ -12,7 +19,6 @@ import math
 import time
 import traceback
 from collections import deque
-from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -21,36 +27,30 @@ from autoland.control.controller import LandingController
 from autoland.flight.model import FlightModel, TrimError
 from autoland.flight.profile import AirframeProfile, load_profile
 from autoland.flight.state import State
+from autoland.nav.base import NavEstimate, Navigator
 from autoland.nav.navigators import make_navigator
 from autoland.rng import module_rngs, run_seed_sequence
-from autoland.sim.criteria import judge
+from autoland.sim.criteria import TouchdownVerdict, judge
 from autoland.sim.recorder import Recorder
+from autoland.sim.result import Event, RunResult, VisionFrame, VisionLog
 from autoland.sim.scenario import Scenario
+from autoland.sim.summary_schema import complete_summary
 
 
-class Turbulence(Protocol):
+class _Turbulence(Protocol):
     """What the loop needs of a turbulence model (see :mod:`autoland.turbulence`)."""
 
-    def step(self, airspeed_m_s: float, dt_s: float) -> np.ndarray: ...
+    def step(self, airspeed_m_s: float, dt_s: float) -> np.ndarray:
+        """The gust after advancing ``airspeed_m_s · dt_s`` along the path.
 
-
-@dataclass
-class RunResult:
-    """Outcome of one run: the flat summary, the time series and the events."""
-
-    summary: dict
-    series: dict[str, np.ndarray] = field(default_factory=dict)
-    detections: dict[str, list] = field(default_factory=dict)
-    """Per camera frame (vision navigators): mode, beacons found, fix, accepted, fix error, and
-    the ids and measured centres (u, v) [px] of the beacons the pose was solved from."""
-
-    @property
-    def success(self) -> bool:
-        return bool(self.summary["success"])
-
-    @property
-    def reason(self) -> str:
-        return str(self.summary["reason"])
+        Parameters
+        ----------
+        airspeed_m_s : float
+            True airspeed [m/s].
+        dt_s : float
+            Time step [s].
+        """
+        ...
 
 
 def _flight_model(profile: AirframeProfile, scenario: Scenario) -> FlightModel:
@@ -62,13 +62,30 @@ def _flight_model(profile: AirframeProfile, scenario: Scenario) -> FlightModel:
 
 def build_turbulence(
     scenario: Scenario,
-    profile: AirframeProfile,
     rng: np.random.Generator,
     height_m: float,
     span_m: float | None,
-):
-    """The run's turbulence model and whether its σ and L follow the height (MIL presets);
-    None in calm air."""
+) -> tuple[_Turbulence | None, bool]:
+    """The run's turbulence model and whether its σ and L follow the height (MIL presets).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run (its ``turbulence`` spec).
+    rng : numpy.random.Generator
+        The run's turbulence stream.
+    height_m : float
+        Height above the runway at the start [m] (the MIL presets' σ and L).
+    span_m : float or None
+        Wing span [m], for the rotational gusts; None: none.
+
+    Returns
+    -------
+    turbulence : object or None
+        The gust generator; None in calm air.
+    follows_height : bool
+        Its σ and L are to follow the height.
+    """
     spec = scenario.turbulence
     if not spec.enabled:
         return None, False
@@ -197,6 +214,314 @@ class _Judge:
             self._airborne_since = None
 
 
+class _Gusts:
+    """The run's turbulence as the FDM meets it: faded in, turned into runway axes.
+
+    Parameters
+    ----------
+    turbulence : _Turbulence
+        The gust generator.
+    follows_height : bool
+        Its σ and L follow the height (MIL low-altitude presets).
+    t_start_s : float
+        Time of the run's start [s].
+    """
+
+    def __init__(self, turbulence: _Turbulence, follows_height: bool, t_start_s: float):
+        self.turbulence = turbulence
+        self.follows_height = follows_height
+        self.t_start_s = t_start_s
+        self.next_height_update_s = t_start_s + 1.0
+        self.air_track_rad = 0.0
+
+    def sample(self, airspeed_m_s: float, time_s: float, dt_s: float):
+        """The gust of one FDM step: velocity in runway axes [m/s] and p, q, r [rad/s] or None.
+
+        Parameters
+        ----------
+        airspeed_m_s : float
+            True airspeed at the step's start [m/s].
+        time_s : float
+            The FDM's time at the step's start [s].
+        dt_s : float
+            FDM step [s].
+        """
+        g = self.turbulence.step(max(airspeed_m_s, 1.0), dt_s)
+        t_since_start = time_s - self.t_start_s
+        if t_since_start < TURBULENCE_ONSET_S:
+            g = g * _onset(t_since_start / TURBULENCE_ONSET_S)
+        rates = g[3:6] if g.shape[0] >= 6 else None
+        return _gust_to_runway(g, self.air_track_rad), rates
+
+    def follow(self, state: State) -> None:
+        """Take the state at the end of a controller tick: the height and air track.
+
+        Parameters
+        ----------
+        state : State
+            Truth state.
+        """
+        if self.follows_height and state.t_s >= self.next_height_update_s:
+            # MIL low-altitude σ and L follow the height; ~0.4 ms a call, so once a second.
+            self.turbulence.set_height(max(state.height_agl_m, 3.0))
+            self.next_height_update_s += 1.0
+        rel = state.velocity_m_s - state.wind_m_s
+        self.air_track_rad = math.atan2(rel[2], rel[0])
+
+
+class _VisionQueue:
+    """Camera frames in flight to the navigator: taken on a loop tick, fused ``latency_s``
+    after their time of validity, logged as :class:`~autoland.sim.result.VisionFrame`.
+
+    Parameters
+    ----------
+    pipeline : autoland.sim.vision.VisionPipeline
+        The camera and pose chain.
+    """
+
+    def __init__(self, pipeline):
+        self.pipeline = pipeline
+        self.latency_s = pipeline.config.latency_s
+        self._in_flight: deque = deque()  # (t_s, VisionResult, truth position [m])
+        self.frames: list[VisionFrame] = []
+
+    def tick(self, state: State, nav: Navigator) -> bool:
+        """Take a frame if one is due and hand the navigator the fixes whose latency is over.
+
+        Parameters
+        ----------
+        state : State
+            Truth state of the tick.
+        nav : Navigator
+            The navigator (predicted pose for the frame, fixes fused into it).
+
+        Returns
+        -------
+        bool
+            The navigator accepted a fix (its estimate needs a fresh update).
+        """
+        if self.pipeline.due(state.t_s):
+            predicted = nav.predicted_body_pose(state.t_s, covariance=False)
+            res = self.pipeline.process(state, None if predicted is None else predicted[:2])
+            self._in_flight.append((state.t_s, res, state.position_m.copy()))
+        fused = False
+        while self._in_flight and self._in_flight[0][0] + self.latency_s <= state.t_s + 1e-9:
+            t_frame, res, truth_position_m = self._in_flight.popleft()
+            accepted = False
+            if res.has_fix:
+                accepted = nav.add_vision_fix(
+                    t_frame, res.body_position_m, res.body_ypr_rad, res.covariance
+                )
+                fused = fused or accepted
+            self.frames.append(_vision_frame(t_frame, res, accepted, truth_position_m))
+        return fused
+
+
+def _vision_frame(t_s: float, res, accepted: bool, truth_position_m: np.ndarray) -> VisionFrame:
+    """The log entry of one frame's outcome ``res`` (a ``VisionResult``)."""
+    if res.has_fix:
+        err = tuple(float(e) for e in res.body_position_m - truth_position_m)
+    else:
+        err = (math.nan,) * 3
+    uv = res.uv_px
+    return VisionFrame(
+        t_s=float(t_s),
+        tracking=res.mode == "tracking",
+        n_found=int(res.n_found),
+        has_fix=bool(res.has_fix),
+        accepted=bool(accepted),
+        range_m=float(np.linalg.norm(truth_position_m)),
+        fix_error_m=err,
+        reason=str(res.reason),
+        beacon_ids=tuple(res.beacon_ids),
+        u_px=() if uv is None else tuple(uv[:, 0].tolist()),
+        v_px=() if uv is None else tuple(uv[:, 1].tolist()),
+    )
+
+
+# Navigation error (estimate − truth, runway axes) when the wheels first come down through
+# this height on the approach: the vision chain's accuracy gate.
+NAV_CHECK_HEIGHT_M = 30.0
+
+
+class _ApproachWatch:
+    """Deviations and navigation errors measured along the approach, for the summary."""
+
+    def __init__(self) -> None:
+        self.gate_nav_error_m = math.nan
+        self.nav_error_check_m = np.full(3, math.nan)
+        self.max_abs_dy_m = 0.0
+        self.max_abs_dz_m = 0.0
+
+    def observe(
+        self, state: State, nav_est: NavEstimate, controller: LandingController, touched: bool
+    ) -> None:
+        """Take one controller tick.
+
+        Parameters
+        ----------
+        state : State
+            Truth state.
+        nav_est : NavEstimate
+            The estimate the controller flew on.
+        controller : LandingController
+            The controller after its update (deviations, mode, gate).
+        touched : bool
+            The main gear has touched down.
+        """
+        if controller.gate and math.isnan(self.gate_nav_error_m):
+            self.gate_nav_error_m = float(np.linalg.norm(nav_est.position_m - state.position_m))
+        dev = controller.dev
+        stage = controller.modes.stage
+        if (
+            math.isnan(self.nav_error_check_m[0])
+            and dev.wheel_height_m <= NAV_CHECK_HEIGHT_M
+            and stage in ("approach", "final")
+        ):
+            self.nav_error_check_m = np.asarray(nav_est.position_m - state.position_m, dtype=float)
+        if not touched and dev.wheel_height_m < 100.0 and stage != "go-around":
+            self.max_abs_dy_m = max(self.max_abs_dy_m, abs(dev.dy_m))
+            self.max_abs_dz_m = max(self.max_abs_dz_m, abs(dev.dz_m))
+
+
+class _Flight:
+    """One run's modules and their state, advanced one controller tick per :meth:`step`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        What to fly.
+    profile : AirframeProfile
+        The airframe (``scenario.aircraft``).
+    record : bool
+        Keep the time series.
+    """
+
+    def __init__(self, scenario: Scenario, profile: AirframeProfile, record: bool):
+        self.scenario = scenario
+        self.profile = profile
+        rngs = module_rngs(run_seed_sequence(scenario.seed, scenario.run_index))
+        self.model = _flight_model(profile, scenario)
+        self.state = self.model.reset(scenario.start, scenario.wind_runway_m_s())
+        self.nav = _navigator(scenario, rngs["nav"])
+        self.feed_inertial = self.nav.feed_inertial if self.nav.wants_inertial else None
+        self.vision: _VisionQueue | None = None
+        if scenario.navigator.startswith("vision"):
+            from autoland.sim.vision import VisionPipeline
+
+            pipeline = VisionPipeline(
+                scenario.vision, profile.mount, rngs["sensor"], rngs["vision"]
+            )
+            self.vision = _VisionQueue(pipeline)
+        self.controller = LandingController(profile, scenario.runway, self.model.trim_controls)
+        self.controller.modes.start(self.state.t_s)
+        turb, follows_height = build_turbulence(
+            scenario,
+            rngs["turbulence"],
+            self.state.height_agl_m,
+            profile.gains.get("span_m"),
+        )
+        self.gusts = None if turb is None else _Gusts(turb, follows_height, self.state.t_s)
+        self.judge = _Judge(profile, scenario)
+        self.recorder = Recorder() if record else None
+        self.watch = _ApproachWatch()
+        self.divisor = scenario.controller_divisor
+        self.dt_ctrl_s = self.model.dt_s * self.divisor
+        self.gust_m_s = np.zeros(3)
+        self.gust_rates_rad_s: np.ndarray | None = None
+        self.touchdown_watch_m = profile.approach.gear_height_m + 3.0
+
+    def step(self) -> None:
+        """One controller tick: navigation, camera, controller, record, then the FDM steps."""
+        nav, state = self.nav, self.state
+        nav_est = nav.update(state)
+        # Camera frame after the IMU update, so that the prediction (ROI windows, the
+        # solver's zero approximation) and the fix are at the same time; a second update then
+        # gives the controller the estimate with the fix in it.
+        if self.vision is not None and self.vision.tick(state, nav):
+            nav_est = nav.update(state)
+        u = self.controller.update(nav_est, self.dt_ctrl_s)
+        self.model.apply(u)
+        self.watch.observe(state, nav_est, self.controller, self.judge.touchdown is not None)
+        if self.recorder is not None:
+            self.recorder.add(
+                state, nav_est, self.controller, u, self.gust_m_s, self.gust_rates_rad_s
+            )
+        self._fdm_steps(state.airspeed_m_s)
+        self.state = state = self.model.state()
+        if self.judge.touchdown is not None and not self.judge.failure:
+            self.judge.check(state)
+        self.judge.check_air(state)
+        if self.gusts is not None:
+            self.gusts.follow(state)
+
+    def _fdm_steps(self, airspeed_m_s: float) -> None:
+        """The FDM steps of one tick, each with its gust, inertial feed and contact watch."""
+        model, judge = self.model, self.judge
+        dt_s = model.dt_s
+        for _ in range(self.divisor):
+            if self.gusts is not None:
+                self.gust_m_s, self.gust_rates_rad_s = self.gusts.sample(
+                    airspeed_m_s, model.time_s, dt_s
+                )
+                model.set_gust(self.gust_m_s, self.gust_rates_rad_s)
+            model.step()
+            if self.feed_inertial is not None:
+                self.feed_inertial(model.time_s, model.inertial_values())
+            # Before touchdown, contacts are watched every FDM step near the ground (which
+            # gear touched first is decided within 8 ms); the full state is read only when
+            # something touches. After touchdown the controller rate is enough.
+            if (
+                judge.touchdown is None
+                and model.height_agl_m() < self.touchdown_watch_m
+                and any(model.contacts())
+            ):
+                judge.check(model.state())
+                if judge.failure:
+                    break
+
+    def outcome(self) -> str | None:
+        """Why the flight ends after this tick: '' for a full stop, None to fly on."""
+        state, modes = self.state, self.controller.modes
+        if not np.all(np.isfinite(state.position_m)) or not math.isfinite(state.airspeed_m_s):
+            return "numerical divergence (NaN state)"
+        if self.judge.failure:
+            return self.judge.failure
+        if modes.mode.phase == "stopped":
+            return ""
+        if modes.stage == "go-around":
+            t_ga = modes.entered("go-around")
+            if state.t_s - t_ga > 20.0 or state.height_agl_m > 120.0:
+                return "go-around: " + self.controller.go_around_reason
+        gear_height_m = self.profile.approach.gear_height_m
+        if state.height_agl_m < 0.5 * gear_height_m and self.judge.touchdown is None:
+            return "hit the ground without gear contact"
+        return None
+
+
+def _navigator(scenario: Scenario, rng: np.random.Generator) -> Navigator:
+    nav_options = dict(scenario.nav_options)
+    if scenario.navigator not in ("truth", "noisy"):
+        # The IMU reads the inertial truth of every FDM step (120 Hz). JSBSim advances the
+        # attitude with each step's starting rate, so over one step the rate that integrates
+        # to the attitude change is the start's: end weight (d − 1)/(2d) = 0 for d = 1 (for a
+        # truth read every d steps it is (d − 1)/(2d), fitted 0.250 for d = 2 on a closed-loop
+        # approach by the navigation tests' author).
+        nav_options.setdefault("imu_gyro_end_weight", 0.0)
+    return make_navigator(scenario.navigator, rng, **nav_options)
+
+
+def _limit_reason(flight: _Flight, wall0: float, wall_limit_s: float | None) -> str | None:
+    """The wall-time or simulated-time limit the flight has reached, None within both."""
+    mode = flight.controller.modes.mode
+    if wall_limit_s is not None and time.perf_counter() - wall0 > wall_limit_s:
+        return f"wall-time limit {wall_limit_s:.0f} s reached in {mode}"
+    max_time_s = flight.scenario.max_time_s
+    if flight.state.t_s > max_time_s:
+        return f"time limit {max_time_s:.0f} s reached in {mode}"
+    return None
+
+
 def run(
     scenario: Scenario, record: bool = True, progress=None, wall_limit_s: float | None = None
 ) -> RunResult:
@@ -205,6 +530,7 @@ def run(
     Parameters
     ----------
     scenario : Scenario
+        What to fly.
     record : bool
         Keep the time series (controller rate).
     progress : callable or None
@@ -229,7 +555,28 @@ def run(
         "runway_width_m": scenario.runway.width_m,
     }
     try:
-        return _run(scenario, profile, base, record, progress, wall0, wall_limit_s)
+        flight = _Flight(scenario, profile, record)
+        next_progress_s = 1.0
+        while True:
+            flight.step()
+            t_s = flight.state.t_s
+            if progress is not None and t_s >= next_progress_s:
+                progress(t_s, flight.controller.modes.stage)
+                next_progress_s += 1.0
+            reason = flight.outcome()
+            if reason is None:
+                reason = _limit_reason(flight, wall0, wall_limit_s)
+            if reason is not None:
+                break
+        summary, verdict = _summary(flight, base, reason)
+        summary["wall_time_s"] = time.perf_counter() - wall0
+        return RunResult(
+            summary=summary,
+            verdict=verdict,
+            series=flight.recorder.arrays() if flight.recorder is not None else {},
+            events=_events(flight),
+            vision=VisionLog(tuple(flight.vision.frames) if flight.vision else ()),
+        )
     except TrimError as exc:
         return _failed(base, f"trim failed: {exc}", wall0)
     except Exception as exc:  # a crashed module is a recorded failure, not a crashed campaign
@@ -237,255 +584,52 @@ def run(
         return _failed(base, f"exception: {tb}", wall0)
 
 
+_NOT_LANDED = TouchdownVerdict(False, False, (), ())
+
+
 def _failed(base: dict, reason: str, wall0: float) -> RunResult:
+    """A run that did not fly: the setup values, the reason; the rest the schema's defaults."""
+    summary = dict(base, reason=reason, sim_time_s=0.0, wall_time_s=time.perf_counter() - wall0)
+    return RunResult(summary=summary, verdict=_NOT_LANDED)
+
+
+def _touchdown_summary(td: dict, aim_point_x_m: float) -> dict:
+    """Summary values of the first main-gear contact (a :meth:`_Judge._touchdown_record`)."""
+    return {
+        "touchdown_x_m": td["x_m"],
+        "touchdown_z_m": td["z_m"],
+        "touchdown_sink_rate_m_s": td["sink_rate_m_s"],
+        "touchdown_airspeed_m_s": td["airspeed_m_s"],
+        "touchdown_bank_deg": math.degrees(td["bank_rad"]),
+        "touchdown_pitch_deg": math.degrees(td["pitch_rad"]),
+        "touchdown_heading_error_deg": math.degrees(td["heading_error_rad"]),
+        "touchdown_sideslip_deg": math.degrees(td["sideslip_rad"]),
+        "touchdown_drift_deg": math.degrees(td["drift_rad"]),
+        "touchdown_x_from_aim_m": td["x_m"] - aim_point_x_m,
+    }
+
+
+def _summary(flight: _Flight, base: dict, reason: str) -> tuple[dict, TouchdownVerdict]:
+    """The finished flight's summary (without its wall time) and its touchdown verdict."""
+    controller, watch, state = flight.controller, flight.watch, flight.state
+    stopped = controller.modes.mode.phase == "stopped"
     summary = dict(base)
-    summary.update(_EMPTY_METRICS)
-    summary.update(reason=reason, wall_time_s=time.perf_counter() - wall0)
-    return RunResult(summary=summary)
-
-
-def _add_verdict(summary: dict, profile: AirframeProfile) -> None:
-    """The landing judged by the airframe's performance and limit criteria."""
-    verdict = judge(summary, profile)
+    if flight.judge.touchdown is not None:
+        aim_x_m = flight.profile.approach.aim_point_x_m
+        summary.update(_touchdown_summary(flight.judge.touchdown, aim_x_m))
     summary.update(
-        landed=verdict.landed,
-        within_performance=verdict.within_performance,
-        performance_failed=list(verdict.performance_failed),
-        limit_exceeded=list(verdict.limit_exceeded),
+        nav_error_at_gate_m=watch.gate_nav_error_m,
+        nav_error_30m_x_m=float(watch.nav_error_check_m[0]),
+        nav_error_30m_y_m=float(watch.nav_error_check_m[1]),
+        nav_error_30m_z_m=float(watch.nav_error_check_m[2]),
+        nav_events=[f"{t:.2f} s: {text}" for t, text in getattr(flight.nav, "events", [])],
     )
-
-
-_EMPTY_METRICS = {
-    "touchdown_x_m": math.nan,
-    "touchdown_z_m": math.nan,
-    "touchdown_sink_rate_m_s": math.nan,
-    "touchdown_airspeed_m_s": math.nan,
-    "touchdown_bank_deg": math.nan,
-    "touchdown_pitch_deg": math.nan,
-    "touchdown_heading_error_deg": math.nan,
-    "touchdown_sideslip_deg": math.nan,
-    "touchdown_drift_deg": math.nan,
-    "touchdown_x_from_aim_m": math.nan,
-    "go_around_wheel_height_m": math.nan,
-    "landed": False,
-    "within_performance": False,
-    "performance_failed": [],
-    "limit_exceeded": [],
-    "gate_height_m": math.nan,
-    "gate_dy_m": math.nan,
-    "gate_dz_m": math.nan,
-    "max_abs_dy_m": math.nan,
-    "max_abs_dz_m": math.nan,
-    "stop_x_m": math.nan,
-    "go_around": False,
-    "bounces": 0,
-    "sim_time_s": 0.0,
-    "wall_time_s": 0.0,
-    "stages": [],
-}
-
-
-def _run(
-    scenario: Scenario,
-    profile: AirframeProfile,
-    base: dict,
-    record: bool,
-    progress,
-    wall0: float,
-    wall_limit_s: float | None = None,
-) -> RunResult:
-    rngs = module_rngs(run_seed_sequence(scenario.seed, scenario.run_index))
-    model = _flight_model(profile, scenario)
-    wind = scenario.wind_runway_m_s()
-    state = model.reset(scenario.start, wind)
-    nav_options = dict(scenario.nav_options)
-    if scenario.navigator not in ("truth", "noisy"):
-        # The IMU reads the inertial truth of every FDM step (120 Hz). JSBSim advances the
-        # attitude with each step's starting rate, so over one step the rate that integrates
-        # to the attitude change is the start's: end weight (d − 1)/(2d) = 0 for d = 1 (for a
-        # truth read every d steps it is (d − 1)/(2d), fitted 0.250 for d = 2 on a closed-loop
-        # approach by the navigation tests' author).
-        nav_options.setdefault("imu_gyro_end_weight", 0.0)
-    nav = make_navigator(scenario.navigator, rngs["nav"], **nav_options)
-    feed_inertial = nav.feed_inertial if nav.wants_inertial else None
-    vision = None
-    if scenario.navigator.startswith("vision"):
-        from autoland.sim.vision import VisionPipeline
-
-        vision = VisionPipeline(scenario.vision, profile.mount, rngs["sensor"], rngs["vision"])
-    frames_log: list[tuple] = []
-    in_flight: deque = deque()  # camera frames taken whose fixes have not reached nav yet
-    gate_nav_error = math.nan
-    # Navigation error (estimate − truth, runway axes) when the wheels first come down through
-    # this height on the approach: the vision issue's accuracy gate.
-    nav_check_height_m = 30.0
-    nav_error_check = np.full(3, math.nan)
-    controller = LandingController(profile, scenario.runway, model.trim_controls)
-    controller.modes.start(state.t_s)
-    turb, turb_follows_height = build_turbulence(
-        scenario, profile, rngs["turbulence"], state.height_agl_m, profile.gains.get("span_m")
-    )
-    next_height_update = state.t_s + 1.0
-    t_start_s = state.t_s
-    judge = _Judge(profile, scenario)
-    recorder = Recorder() if record else None
-    dt = model.dt_s
-    divisor = scenario.controller_divisor
-    dt_ctrl = dt * divisor
-    gust = np.zeros(3)
-    gust_rates = None
-    max_dy = max_dz = 0.0
-    next_progress = 1.0
-    air_track = 0.0
-    airspeed = state.airspeed_m_s
-    reason = ""
-    touchdown_watch_m = profile.approach.gear_height_m + 3.0
-
-    while True:
-        nav_est = nav.update(state)
-        # Camera frame after the IMU update, so that the prediction (ROI windows, the
-        # solver's zero approximation) and the fix are at the same time; a second update then
-        # gives the controller the estimate with the fix in it.
-        if vision is not None:
-            if vision.due(state.t_s):
-                predicted = nav.predicted_body_pose(state.t_s, covariance=False)
-                res = vision.process(state, None if predicted is None else predicted[:2])
-                # The fix reaches the navigator `latency_s` after its time of validity.
-                in_flight.append((state.t_s, res, state.position_m.copy()))
-            fused = False
-            while in_flight and in_flight[0][0] + vision.config.latency_s <= state.t_s + 1e-9:
-                t_frame, res, truth_position_m = in_flight.popleft()
-                accepted = False
-                if res.has_fix:
-                    accepted = nav.add_vision_fix(
-                        t_frame, res.body_position_m, res.body_ypr_rad, res.covariance
-                    )
-                    fused = fused or accepted
-                err = (
-                    (res.body_position_m - truth_position_m) if res.has_fix else (math.nan,) * 3
-                )
-                frames_log.append(
-                    (
-                        t_frame,
-                        res.mode == "tracking",
-                        res.n_found,
-                        res.has_fix,
-                        accepted,
-                        float(np.linalg.norm(truth_position_m)),
-                        *err,
-                        res.reason,
-                        list(res.beacon_ids),
-                        [] if res.uv_px is None else res.uv_px[:, 0].tolist(),
-                        [] if res.uv_px is None else res.uv_px[:, 1].tolist(),
-                    )
-                )
-            if fused:
-                nav_est = nav.update(state)
-        u = controller.update(nav_est, dt_ctrl)
-        if controller.gate and math.isnan(gate_nav_error):
-            gate_nav_error = float(np.linalg.norm(nav_est.position_m - state.position_m))
-        if (
-            math.isnan(nav_error_check[0])
-            and controller.dev.wheel_height_m <= nav_check_height_m
-            and controller.modes.stage in ("approach", "final")
-        ):
-            nav_error_check = np.asarray(nav_est.position_m - state.position_m, dtype=float)
-        model.apply(u)
-        dev = controller.dev
-        stage = controller.modes.stage
-        if judge.touchdown is None and dev.wheel_height_m < 100.0 and stage != "go-around":
-            max_dy = max(max_dy, abs(dev.dy_m))
-            max_dz = max(max_dz, abs(dev.dz_m))
-        if recorder is not None:
-            recorder.add(state, nav_est, controller, u, gust, gust_rates)
-        for _ in range(divisor):
-            if turb is not None:
-                g = turb.step(max(airspeed, 1.0), dt)
-                t_since_start = model.time_s - t_start_s
-                if t_since_start < TURBULENCE_ONSET_S:
-                    g = g * _onset(t_since_start / TURBULENCE_ONSET_S)
-                gust = _gust_to_runway(g, air_track)
-                gust_rates = g[3:6] if g.shape[0] >= 6 else None
-                model.set_gust(gust, gust_rates)
-            model.step()
-            if feed_inertial is not None:
-                feed_inertial(model.time_s, model.inertial_values())
-            # Before touchdown, contacts are watched every FDM step near the ground (which
-            # gear touched first is decided within 8 ms); the full state is read only when
-            # something touches. After touchdown the controller rate is enough.
-            if (
-                judge.touchdown is None
-                and model.height_agl_m() < touchdown_watch_m
-                and any(model.contacts())
-            ):
-                judge.check(model.state())
-                if judge.failure:
-                    break
-        state = model.state()
-        if judge.touchdown is not None and not judge.failure:
-            judge.check(state)
-        judge.check_air(state)
-        airspeed = state.airspeed_m_s
-        if turb_follows_height and state.t_s >= next_height_update:
-            # MIL low-altitude σ and L follow the height; ~0.4 ms a call, so once a second.
-            turb.set_height(max(state.height_agl_m, 3.0))
-            next_height_update += 1.0
-        rel = state.velocity_m_s - state.wind_m_s
-        air_track = math.atan2(rel[2], rel[0])
-        if progress is not None and state.t_s >= next_progress:
-            progress(state.t_s, stage)
-            next_progress += 1.0
-        if not np.all(np.isfinite(state.position_m)) or not math.isfinite(airspeed):
-            reason = "numerical divergence (NaN state)"
-            break
-        if judge.failure:
-            reason = judge.failure
-            break
-        mode = controller.modes.mode
-        if mode.phase == "stopped":
-            break
-        if stage == "go-around":
-            t_ga = controller.modes.entered("go-around")
-            if state.t_s - t_ga > 20.0 or state.height_agl_m > 120.0:
-                reason = "go-around: " + controller.go_around_reason
-                break
-        if state.height_agl_m < 0.5 * profile.approach.gear_height_m and judge.touchdown is None:
-            reason = "hit the ground without gear contact"
-            break
-        if wall_limit_s is not None and time.perf_counter() - wall0 > wall_limit_s:
-            reason = f"wall-time limit {wall_limit_s:.0f} s reached in {mode}"
-            break
-        if state.t_s > scenario.max_time_s:
-            reason = f"time limit {scenario.max_time_s:.0f} s reached in {mode}"
-            break
-
-    summary = dict(base)
-    summary.update(_EMPTY_METRICS)
-    td = judge.touchdown
-    if td is not None:
+    if flight.vision is not None:
+        frames = flight.vision.frames
         summary.update(
-            touchdown_x_m=td["x_m"],
-            touchdown_z_m=td["z_m"],
-            touchdown_sink_rate_m_s=td["sink_rate_m_s"],
-            touchdown_airspeed_m_s=td["airspeed_m_s"],
-            touchdown_bank_deg=math.degrees(td["bank_rad"]),
-            touchdown_pitch_deg=math.degrees(td["pitch_rad"]),
-            touchdown_heading_error_deg=math.degrees(td["heading_error_rad"]),
-            touchdown_sideslip_deg=math.degrees(td["sideslip_rad"]),
-            touchdown_drift_deg=math.degrees(td["drift_rad"]),
-            touchdown_x_from_aim_m=td["x_m"] - profile.approach.aim_point_x_m,
-        )
-    summary["nav_error_at_gate_m"] = gate_nav_error
-    summary["nav_error_30m_x_m"] = float(nav_error_check[0])
-    summary["nav_error_30m_y_m"] = float(nav_error_check[1])
-    summary["nav_error_30m_z_m"] = float(nav_error_check[2])
-    summary["nav_events"] = [f"{t:.2f} s: {text}" for t, text in getattr(nav, "events", [])]
-    if vision is not None:
-        n_fix = sum(1 for f in frames_log if f[3])
-        summary.update(
-            vision_frames=len(frames_log),
-            vision_fixes=n_fix,
-            vision_first_fix_range_m=vision.first_fix_range_m,
+            vision_frames=len(frames),
+            vision_fixes=sum(1 for f in frames if f.has_fix),
+            vision_first_fix_range_m=flight.vision.pipeline.first_fix_range_m,
         )
     if controller.gate:
         summary.update(
@@ -494,14 +638,12 @@ def _run(
             gate_dz_m=controller.gate["dz_m"],
         )
     summary.update(
-        max_abs_dy_m=max_dy,
-        max_abs_dz_m=max_dz,
-        stop_x_m=float(state.position_m[0])
-        if controller.modes.mode.phase == "stopped"
-        else math.nan,
+        max_abs_dy_m=watch.max_abs_dy_m,
+        max_abs_dz_m=watch.max_abs_dz_m,
+        stop_x_m=float(state.position_m[0]) if stopped else math.nan,
         go_around=controller.modes.stage == "go-around",
         go_around_wheel_height_m=controller.go_around_wheel_height_m,
-        bounces=judge.bounces,
+        bounces=flight.judge.bounces,
         sim_time_s=state.t_s,
         stages=[
             {
@@ -514,32 +656,16 @@ def _run(
             for tr in controller.modes.log
         ],
     )
-    if not reason and controller.modes.mode.phase != "stopped":
+    if not reason and not stopped:
         reason = "did not stop"
     summary["success"] = reason == ""
     summary["reason"] = reason
-    _add_verdict(summary, profile)
-    summary["wall_time_s"] = time.perf_counter() - wall0
-    detections = {}
-    if frames_log:
-        cols = (
-            "t_s",
-            "tracking",
-            "n_found",
-            "has_fix",
-            "accepted",
-            "range_m",
-            "fix_err_x_m",
-            "fix_err_y_m",
-            "fix_err_z_m",
-            "reason",
-            "beacon_ids",
-            "u_px",
-            "v_px",
-        )
-        detections = {c: [row[i] for row in frames_log] for i, c in enumerate(cols)}
-    return RunResult(
-        summary=summary,
-        series=recorder.arrays() if recorder is not None else {},
-        detections=detections,
-    )
+    # Judged on the completed summary: a criterion's value the run did not measure is NaN.
+    return summary, judge(complete_summary(summary), flight.profile)
+
+
+def _events(flight: _Flight) -> tuple[Event, ...]:
+    """Controller transitions and navigator events, in time order (transitions first at a tie)."""
+    modes = [Event(tr.t_s, "mode", f"{tr.mode} ({tr.guard})") for tr in flight.controller.modes.log]
+    nav = [Event(t, "nav", text) for t, text in getattr(flight.nav, "events", [])]
+    return tuple(sorted(modes + nav, key=lambda e: e.t_s))

@@ -1,17 +1,21 @@
-"""Writing a run to disk: summary.json, the time series (Parquet) and approach.png."""
+"""The files of a run: its summary as JSON, tables as Parquet, the approach plot as PNG.
+
+:meth:`autoland.sim.result.RunResult.write` composes them.
+"""
 
 from __future__ import annotations
 
 import json
 import math
 import os
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
-from autoland.sim.loop import RunResult
 from autoland.sim.recorder import STAGES
-from autoland.sim.summary_schema import complete_summary
 
 
 def _jsonable(value):
@@ -29,24 +33,15 @@ def _jsonable(value):
     return value
 
 
-def summary_dict(result: RunResult) -> dict:
-    """The summary with every key of the run-summary schema, in plain JSON types.
-
-    The keys are those of :data:`autoland.sim.summary_schema.SUMMARY_FIELDS`, as in a
-    campaign's store: a key the run did not measure has the schema's default (NaN becomes
-    null); ``json`` fields stay structured here (the store holds them as ``<name>_json``).
+def summary_json(summary: Mapping[str, Any]) -> dict[str, Any]:
+    """A run summary in plain JSON types: NaN as None, numpy scalars as Python ones.
 
     Parameters
     ----------
-    result : RunResult
-        The run.
-
-    Raises
-    ------
-    KeyError
-        For a summary key without a schema entry (an error of the code, as in the store).
+    summary : mapping
+        A run summary (:attr:`autoland.sim.result.RunResult.summary`).
     """
-    return _jsonable(complete_summary(result.summary))
+    return _jsonable(dict(summary))
 
 
 def _atomic_write(path: Path, data: bytes) -> None:
@@ -55,44 +50,45 @@ def _atomic_write(path: Path, data: bytes) -> None:
     os.replace(tmp, path)
 
 
-def write_run(result: RunResult, out_dir: str | Path, plot: bool = True) -> dict[str, Path]:
-    """Write ``summary.json``, ``timeseries.parquet`` and ``approach.png`` into ``out_dir``.
+def write_summary_json(summary: Mapping[str, Any], path: str | Path) -> None:
+    """Write ``summary`` as indented JSON (:func:`summary_json`), whole or not at all.
 
     Parameters
     ----------
-    result : RunResult
-        The run.
-    out_dir : str or pathlib.Path
-        Output folder (created).
-    plot : bool
-        Also ``approach.png``.
+    summary : mapping
+        A run summary.
+    path : str or pathlib.Path
+        The file.
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = {"summary": out / "summary.json"}
-    _atomic_write(paths["summary"], json.dumps(summary_dict(result), indent=2).encode())
-    if result.series:
-        import pyarrow as pa
-        import pyarrow.parquet as pq
+    _atomic_write(Path(path), json.dumps(summary_json(summary), indent=2).encode())
 
-        table = pa.table({k: np.asarray(v) for k, v in result.series.items()})
+
+def write_parquet(
+    columns: Mapping[str, Any], path: str | Path, metadata: Mapping[str, Any] | None = None
+) -> None:
+    """Write equal-length columns as one Parquet table, whole or not at all.
+
+    Parameters
+    ----------
+    columns : mapping of str to array or list
+        The table's columns, in order.
+    path : str or pathlib.Path
+        The file.
+    metadata : mapping, optional
+        Schema metadata; a value that is not a string is stored as its JSON.
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.table(dict(columns))
+    if metadata:
         table = table.replace_schema_metadata(
-            {"stages": json.dumps(list(STAGES)), "units": "SI; angles in deg where named _deg"}
+            {k: v if isinstance(v, str) else json.dumps(v) for k, v in metadata.items()}
         )
-        paths["series"] = out / "timeseries.parquet"
-        tmp = paths["series"].with_suffix(".parquet.tmp")
-        pq.write_table(table, tmp)
-        os.replace(tmp, paths["series"])
-        if result.detections:
-            det = pa.table(result.detections)
-            paths["detections"] = out / "detections.parquet"
-            tmp = paths["detections"].with_suffix(".parquet.tmp")
-            pq.write_table(det, tmp)
-            os.replace(tmp, paths["detections"])
-        if plot:
-            paths["plot"] = out / "approach.png"
-            plot_approach(result, paths["plot"])
-    return paths
+    path = Path(path)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    pq.write_table(table, tmp)
+    os.replace(tmp, path)
 
 
 _STAGE_COLOURS = {
@@ -104,13 +100,17 @@ _STAGE_COLOURS = {
 }
 
 
-def plot_approach(result: RunResult, path: str | Path) -> None:
+def plot_approach(
+    series: Mapping[str, NDArray[np.float64]], summary: Mapping[str, Any], path: str | Path
+) -> None:
     """Side and top views along the approach: ΔY and ΔZ, stage bands, touchdown point.
 
     Parameters
     ----------
-    result : RunResult
-        The run.
+    series : mapping of str to array
+        The run's time series (``x_m``, ``stage``, ``wheel_height_m``, ``dy_m``, ``dz_m``).
+    summary : mapping
+        The run's summary (the title's values, the touchdown point).
     path : str or pathlib.Path
         PNG file to write.
     """
@@ -119,7 +119,7 @@ def plot_approach(result: RunResult, path: str | Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    s, m = result.series, result.summary
+    s, m = series, summary
     x = s["x_m"]
     fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True, constrained_layout=True)
     stage_idx = s["stage"].astype(int)

@@ -20,14 +20,15 @@ profile's mount, and lays two panels side by side:
   its brightest pixel, the knee at the noise level, for the scene, with the point sources'
   excess over the local background in noise units on top (:func:`swir_display`).
 
-When the run recorded vision detections (:attr:`autoland.sim.loop.RunResult.detections`),
+When the run has a vision log (:attr:`autoland.sim.result.RunResult.vision`),
 the run's status at the latest camera frame (mode, beacons found, fix accepted or why not) is
 printed on the SWIR panel, and the centroids the run solved its pose from at that camera
 frame (its ``u_px``/``v_px``/``beacon_ids``) are ringed with their ids. The video's own frame is
 drawn at the video frame's time, up to one camera period after the run's frame, so at 25 Hz a
-ring can sit a fraction of a pixel off the spot it was measured on. A detections table without
-the centroid columns has none to ring; the video then rings what the detector finds on its own
-frame (same detector and camera, its own noise draw), and says so.
+ring can sit a fraction of a pixel off the spot it was measured on. A vision log without
+centroids (no frame names the beacons it solved from) has none to ring; the video then rings
+what the detector finds on its own frame (same detector and camera, its own noise draw), and
+says so.
 
 The overlay (stage/section/phase, ΔY, ΔZ, wheel height, slant range to the threshold) is
 :func:`overlay_at`, the same function the renderer calls, so tests can check it against the
@@ -54,6 +55,7 @@ from numpy.typing import NDArray
 from autoland import frames
 from autoland.rng import module_rngs, run_seed_sequence
 from autoland.sim.recorder import STAGES
+from autoland.sim.result import VisionLog
 
 VIDEO_CODECS = {".mp4": "mp4v", ".avi": "MJPG"}
 """Video container suffix → OpenCV fourcc that works in opencv-python-headless."""
@@ -223,7 +225,7 @@ class FrameOverlay:
     range_m : float
         Slant range from the aircraft to the threshold (runway origin) [m].
     vision : str
-        The run's vision status at its latest camera frame ('' without detections).
+        The run's vision status at its latest camera frame ('' without a vision log).
     """
 
     t_s: float
@@ -263,31 +265,27 @@ def _mode_at(stages: list, t_s: float, stage_index: float) -> tuple[str, str, st
     return str(mode["stage"]), str(mode["section"]), str(mode["phase"])
 
 
-def _vision_status(detections: dict, t_s: float) -> str:
-    if not detections or not detections.get("t_s"):
+def _vision_status(log: VisionLog, t_s: float) -> str:
+    if not len(log):
         return ""
-    t = np.asarray(detections["t_s"], dtype=float)
-    i = int(np.searchsorted(t, t_s + 1e-9)) - 1
-    if i < 0:
+    frame = log.latest(t_s)
+    if frame is None:
         return "run: no camera frame yet"
-    mode = "tracking" if detections["tracking"][i] else "acquisition"
-    n = int(detections["n_found"][i])
-    if detections["has_fix"][i]:
-        fix = "fix accepted" if detections["accepted"][i] else "fix rejected by the filter"
+    mode = "tracking" if frame.tracking else "acquisition"
+    if frame.has_fix:
+        fix = "fix accepted" if frame.accepted else "fix rejected by the filter"
     else:
-        fix = str(detections["reason"][i]) or "no fix"
-    return f"run: {mode}, {n} found, {fix}"
+        fix = frame.reason or "no fix"
+    return f"run: {mode}, {frame.n_found} found, {fix}"
 
 
-def _run_centroids_at(detections: dict, t_s: float) -> tuple[list[str], NDArray]:
+def _run_centroids_at(log: VisionLog, t_s: float) -> tuple[list[str], NDArray]:
     """Ids and centres (n, 2) [px] the run solved its pose from at its latest camera frame at
     or before ``t_s`` (none before the first frame)."""
-    t = np.asarray(detections["t_s"], dtype=float)
-    i = int(np.searchsorted(t, t_s + 1e-9)) - 1
-    if i < 0 or not detections["beacon_ids"][i]:
+    frame = log.latest(t_s)
+    if frame is None or not frame.beacon_ids:
         return [], np.zeros((0, 2))
-    uv = np.column_stack([detections["u_px"][i], detections["v_px"][i]]).astype(float)
-    return list(detections["beacon_ids"][i]), uv
+    return list(frame.beacon_ids), frame.uv_px
 
 
 def overlay_at(result, t_s: float) -> FrameOverlay:
@@ -298,7 +296,7 @@ def overlay_at(result, t_s: float) -> FrameOverlay:
     result : RunResult
         Needs ``series`` with ``t_s``, ``x_m``, ``y_m``, ``z_m``, ``dy_m``, ``dz_m``,
         ``wheel_height_m`` and ``stage``; ``summary['stages']`` (optional) for section and
-        phase; ``detections`` (optional) for the run's vision status.
+        phase; ``vision`` (empty without vision) for the run's vision status.
     t_s : float
         Frame time [s].
     """
@@ -317,7 +315,7 @@ def overlay_at(result, t_s: float) -> FrameOverlay:
         dz_m=float(s["dz_m"][i]),
         height_m=float(s["wheel_height_m"][i]),
         range_m=float(np.linalg.norm(pos)),
-        vision=_vision_status(result.detections, t),
+        vision=_vision_status(result.vision, t),
     )
 
 
@@ -475,7 +473,7 @@ class ApproachVideo:
         Try the pyrender visible panel; when pyrender or EGL is missing the panel is dropped
         and :attr:`visible_error` says why.
     marks : bool or None
-        Ring the detector's centroids; None: when the run recorded detections.
+        Ring the detector's centroids; None: when the run has a vision log.
     """
 
     def __init__(self, result, scenario, *, panel_width_px: int = DEFAULT_PANEL_WIDTH_PX,
@@ -507,8 +505,8 @@ class ApproachVideo:
             raise VideoError(f"panel width {pw} px: expected 64 to 4096")
         self.panel_size = (pw, max(2, 2 * round(pw * cam.height_px / cam.width_px / 2)))
         self.scale = (self.panel_size[0] / cam.width_px, self.panel_size[1] / cam.height_px)
-        self.marks = bool(result.detections) if marks is None else bool(marks)
-        self._run_centroids = "u_px" in (result.detections or {})
+        self.marks = bool(len(result.vision)) if marks is None else bool(marks)
+        self._run_centroids = result.vision.has_centroids
         self.renderer = None
         self.visible_error = ""
         if visible:
@@ -608,7 +606,7 @@ class ApproachVideo:
         detected = np.zeros((0, 2))
         ids: list[str] = []
         if self.marks and self._run_centroids:
-            ids, uv = _run_centroids_at(self.result.detections, t_s)
+            ids, uv = _run_centroids_at(self.result.vision, t_s)
             detected = self._to_panel(uv) if len(ids) else detected
         elif self.marks:
             pred = np.where(lit[:, None], truth.uv_px, np.nan)
@@ -814,7 +812,7 @@ def render_video(result, scenario, path: str | os.PathLike, fps: float = DEFAULT
     visible : bool
         Include the pyrender visible panel when pyrender/EGL work.
     marks : bool or None
-        Ring detected centroids (None: when the run recorded detections).
+        Ring detected centroids (None: when the run has a vision log).
     progress : callable or None
         ``progress(1)`` after each frame.
     warn : callable or None
