@@ -212,8 +212,8 @@ def rerun_cmd(results_dir, run_index, out_dir):
     check_writable(out, "--out")
     result = run(campaign.scenario(run_index))
     result.write(out)
-    s = result.summary
-    click.echo(f"run {run_index}: {'LANDED' if s['success'] else 'FAILED: ' + s['reason']} → {out}")
+    status = "LANDED" if result.success else f"FAILED: {result.reason}"
+    click.echo(f"run {run_index}: {status} → {out}")
 
 
 @click.command("report")

@@ -283,8 +283,8 @@ def cli(
     if not quiet and sys.stderr.isatty():
         click.echo("", err=True)
     paths = result.write(out_dir, plot=not no_plot)
-    s = result.summary
-    status = "LANDED" if s["success"] else f"FAILED: {s['reason']}"
+    s, verdict = result.summary, result.verdict
+    status = "LANDED" if result.success else f"FAILED: {result.reason}"
     click.echo(f"{s['aircraft']}: {status}")
     if s["touchdown_x_m"] == s["touchdown_x_m"]:  # not NaN
         click.echo(
@@ -293,13 +293,13 @@ def cli(
             f"bank {s['touchdown_bank_deg']:+.1f}°, heading error "
             f"{s['touchdown_heading_error_deg']:+.1f}°, bounces {s['bounces']}"
         )
-        if s["within_performance"]:
-            verdict = "within every performance criterion"
+        if verdict.within_performance:
+            judged = "within every performance criterion"
         else:
-            failed = ", ".join(s["performance_failed"]) or "none"
-            verdict = f"outside the performance criteria ({failed})"
-        limits = ", ".join(s["limit_exceeded"])
-        click.echo(f"  {verdict}" + (f"; LIMIT exceeded: {limits}" if limits else ""))
+            failed = ", ".join(verdict.performance_failed) or "none"
+            judged = f"outside the performance criteria ({failed})"
+        limits = ", ".join(verdict.limit_exceeded)
+        click.echo(f"  {judged}" + (f"; LIMIT exceeded: {limits}" if limits else ""))
     if s["gate_height_m"] == s["gate_height_m"]:
         click.echo(
             f"  gate at {s['gate_height_m']:.0f} m: ΔY {s['gate_dy_m']:+.2f} m, "
@@ -316,7 +316,7 @@ def cli(
         from autoland.sim.video import render_video_cli
 
         render_video_cli(result, scenario, video_path, video_fps, quiet=quiet)
-    if not s["success"]:
+    if not result.success:
         sys.exit(1)
 
 

@@ -35,6 +35,8 @@ from autoland.sim.recorder import Recorder
 from autoland.sim.result import Event, RunResult, VisionFrame, VisionLog
 from autoland.sim.scenario import Scenario
 from autoland.sim.summary_schema import complete_summary
+from autoland.sim.vision import VisionPipeline, VisionResult
+from autoland.turbulence import DrydenTurbulence, load_turbulence_preset
 
 
 class _Turbulence(Protocol):
@@ -89,15 +91,13 @@ def build_turbulence(
     spec = scenario.turbulence
     if not spec.enabled:
         return None, False
-    from autoland import turbulence as turb_lib
-
     if spec.preset is not None:
-        preset = turb_lib.load_turbulence_preset(spec.preset)
+        preset = load_turbulence_preset(spec.preset)
         turb = preset.build(height_m=height_m, span_m=span_m, seed=rng)
         follows_height = preset.needs_height
     else:
         sigma, length = spec.sigma_m_s, spec.length_m
-        turb = turb_lib.DrydenTurbulence(
+        turb = DrydenTurbulence(
             sigma_m_s=(sigma,) * 3,
             length_m=(length,) * 3,
             spec="MIL-F-8785C",
@@ -234,7 +234,9 @@ class _Gusts:
         self.next_height_update_s = t_start_s + 1.0
         self.air_track_rad = 0.0
 
-    def sample(self, airspeed_m_s: float, time_s: float, dt_s: float):
+    def sample(
+        self, airspeed_m_s: float, time_s: float, dt_s: float
+    ) -> tuple[np.ndarray, np.ndarray | None]:
         """The gust of one FDM step: velocity in runway axes [m/s] and p, q, r [rad/s] or None.
 
         Parameters
@@ -275,11 +277,11 @@ class _VisionQueue:
 
     Parameters
     ----------
-    pipeline : autoland.sim.vision.VisionPipeline
+    pipeline : VisionPipeline
         The camera and pose chain.
     """
 
-    def __init__(self, pipeline):
+    def __init__(self, pipeline: VisionPipeline):
         self.pipeline = pipeline
         self.latency_s = pipeline.config.latency_s
         self._in_flight: deque = deque()  # (t_s, VisionResult, truth position [m])
@@ -317,8 +319,10 @@ class _VisionQueue:
         return fused
 
 
-def _vision_frame(t_s: float, res, accepted: bool, truth_position_m: np.ndarray) -> VisionFrame:
-    """The log entry of one frame's outcome ``res`` (a ``VisionResult``)."""
+def _vision_frame(
+    t_s: float, res: VisionResult, accepted: bool, truth_position_m: np.ndarray
+) -> VisionFrame:
+    """The log entry of one frame's outcome ``res``."""
     if res.has_fix:
         err = tuple(float(e) for e in res.body_position_m - truth_position_m)
     else:
@@ -407,8 +411,6 @@ class _Flight:
         self.feed_inertial = self.nav.feed_inertial if self.nav.wants_inertial else None
         self.vision: _VisionQueue | None = None
         if scenario.navigator.startswith("vision"):
-            from autoland.sim.vision import VisionPipeline
-
             pipeline = VisionPipeline(
                 scenario.vision, profile.mount, rngs["sensor"], rngs["vision"]
             )

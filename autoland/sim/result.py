@@ -10,9 +10,10 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -133,9 +134,13 @@ class VisionLog:
         """Some frame carries the centres its pose was solved from."""
         return any(f.beacon_ids for f in self.frames)
 
+    @cached_property
+    def _t_s(self) -> NDArray[np.float64]:
+        return np.array([f.t_s for f in self.frames], dtype=float)
+
     def times_s(self) -> NDArray[np.float64]:
         """The frames' times of validity [s]."""
-        return np.array([f.t_s for f in self.frames], dtype=float)
+        return self._t_s.copy()
 
     def latest(self, t_s: float) -> VisionFrame | None:
         """The last frame at or before ``t_s`` (1 ns slack), None before the first.
@@ -145,7 +150,7 @@ class VisionLog:
         t_s : float
             Time [s].
         """
-        i = int(np.searchsorted(self.times_s(), t_s + 1e-9)) - 1
+        i = int(np.searchsorted(self._t_s, t_s + 1e-9)) - 1
         return self.frames[i] if i >= 0 else None
 
     def columns(self) -> dict[str, list]:
@@ -171,7 +176,7 @@ class Event:
     """
 
     t_s: float
-    source: str
+    source: Literal["mode", "nav"]
     text: str
 
 

@@ -1,13 +1,15 @@
 """The run summary's fields: one table of name -> type and default, read by every writer.
 
-``autoland.sim.loop.run`` returns a summary dict; ``summary.json`` holds it as written, a
-campaign's Parquet store holds one row of it per run (plus the campaign columns below), and
-the report reads those rows. A run that fails before it flies (trim failed, an exception, a
-worker that died) has only some of the keys; :func:`complete_summary` fills the rest with the
-defaults here, so that every stored row has every column with one type.
+A run's :attr:`autoland.sim.result.RunResult.summary` holds every key of this table, each of
+its kind; ``summary.json`` holds it as written, a campaign's Parquet store holds one row of it
+per run (plus the campaign columns below), and the report reads those rows. A run measures
+only some of the keys (one that fails before it flies: trim failed, an exception, a worker
+that died, fewest); :func:`complete_summary` fills the rest with the defaults here, so that
+every summary and every stored row has every column with one type.
 
-A key a run produces that is not in this table is an error of the code (the store refuses
-it, and ``tests/test_store_integrity.py`` fails), so a new summary key comes with its entry.
+A key a run produces that is not in this table is an error of the code (the result and the
+store refuse it, and ``tests/test_store_integrity.py`` fails), so a new summary key comes with
+its entry.
 
 Kinds: ``bool``, ``int`` (int64), ``float`` (float64, NaN when not measured), ``str``,
 ``str_list`` (list of strings), ``float_list`` (list of float64), ``json`` (kept in the
