@@ -133,7 +133,9 @@ def _summary_keys_of_real_runs() -> set[str]:
     keys: set[str] = set()
     flown = run(Scenario(aircraft="c172x", start=ApproachStart(distance_m=700.0),
                          navigator="vision-ins", vision=VisionConfig(fidelity="analytic")))
-    assert flown.summary["sim_time_s"] > 10.0  # it flew
+    # A summary key without a schema entry is refused by the RunResult, which ends the run as
+    # "exception: KeyError: run summary keys without a schema entry: <keys>".
+    assert flown.summary["sim_time_s"] > 10.0, flown.reason  # it flew
     keys |= set(flown.summary)
     refused = run(Scenario(aircraft="c172x",
                            start=ApproachStart(distance_m=700.0, airspeed_m_s=10.0)))

@@ -9,8 +9,8 @@ The pieces: :class:`_Flight` holds the run's modules (built by its constructor) 
 one controller tick per :meth:`_Flight.step` (navigation, the camera's fixes through
 :class:`_VisionQueue`, the controller, the :class:`~autoland.sim.recorder.Recorder`, the FDM
 sub-steps with their gusts from :class:`_Gusts` and the contact watch of :class:`_Judge`);
-:meth:`_Flight.outcome` and :func:`_limit_reason` are the stop conditions, and
-:func:`_summary` turns the finished flight into the summary, verdict and logs.
+:meth:`_Flight.outcome` and :func:`_limit_reason` are the stop conditions; :func:`_summary`
+(summary and verdict) and :func:`_events` (the event log) read the finished flight.
 """
 
 from __future__ import annotations
