@@ -1,4 +1,5 @@
-"""The compiled kernels of the photomatrix and the detector against NumPy references.
+"""The compiled kernels of the photomatrix (``autoland.sensor._kernels``) and of the detector
+(``autoland.vision._kernels``) against NumPy references.
 
 The kernels replaced NumPy code with the same arithmetic; these tests hold them to it (to
 rounding where the order of a sum may differ), and check that the random numbers still come
@@ -15,10 +16,11 @@ import pytest
 from scipy import ndimage
 from scipy.special import ndtr
 
+from autoland import _jit
 from autoland.frames import CameraPose, project_points
-from autoland.sensor import _kernels as kern
 from autoland.sensor import photomatrix as pmod
 from autoland.sensor.camera import SWIR_640, pixel_integrated_gaussian
+from autoland.vision import _kernels as vkern
 from autoland.vision.centroid import centroid_gauss
 
 
@@ -26,7 +28,7 @@ def test_normal_cdf_matches_scipy():
     # Both are the cephes algorithm (erf near 0, erfc in the tails); libm's erf/erfc differ
     # from cephes' by a few ulp: 1e-15 absolute, 1e-12 relative down to Φ ≈ 1e-300.
     x = np.linspace(-37.0, 37.0, 20001)
-    k = np.array([kern.ndtr(v) for v in x])
+    k = np.array([_jit.ndtr(v) for v in x])
     ref = ndtr(x)
     assert np.max(np.abs(k - ref)) < 1e-15
     tail = ref > 1e-300
@@ -170,7 +172,7 @@ def test_labels_are_the_8_connected_components_in_order_of_first_pixel():
     k, h, w = 3, 40, 50
     mask = rng.random((k, h, w)) < 0.15
     flat = np.flatnonzero(mask)
-    comp, nc = kern.label_components(flat, h, w)
+    comp, nc = vkern.label_components(flat, h, w)
     for i in range(k):
         lab, n = ndimage.label(mask[i], structure=np.ones((3, 3)))
         sel = flat // (h * w) == i
@@ -201,10 +203,10 @@ def test_full_frame_threshold_is_the_float32_map(diff):
     if diff:
         data = data - ref.astype(np.float32) + lv
     expect = np.flatnonzero(data > thr)
-    got = kern.threshold_full(win, ref, diff, level, model, k, 10**6, np.empty(n, np.uint8))
+    got = vkern.threshold_full(win, ref, diff, level, model, k, 10**6, np.empty(n, np.uint8))
     np.testing.assert_array_equal(got, expect)
     assert expect.size > 10
-    capped = kern.threshold_full(win, ref, diff, level, model, k, 7, np.empty(n, np.uint8))
+    capped = vkern.threshold_full(win, ref, diff, level, model, k, 7, np.empty(n, np.uint8))
     np.testing.assert_array_equal(capped, expect[:7])
 
 
@@ -241,8 +243,13 @@ def test_kernels_work_where_no_cache_can_be_written(tmp_path):
     code = textwrap.dedent("""
         import numpy as np
         from autoland.sensor import _kernels as k
+        from autoland.vision import _kernels as vk
         o = k.roi_origins(np.array([[10.0, 20.0], [np.nan, 1e9]]), 7, 640, 512)
         assert o.tolist() == [[3, 13], [0, 497]], o
+        idx = vk.threshold_windows(np.array([1, 9, 2, 8], np.uint16), np.zeros(4, np.uint16),
+                                   False, np.zeros(2, np.float32),
+                                   np.array([5, 5], np.float32), 2, 10)
+        assert idx.tolist() == [1, 3], idx
         print("ok")
     """)
     env = {**os.environ, "NUMBA_CACHE_LOCATOR_CLASSES": "nolocator.NoLocator",

@@ -350,7 +350,8 @@ def _package_callables():
             if isinstance(obj, click.Command):
                 continue
             if inspect.isclass(obj):
-                yield f"{name}.{attr}", obj
+                if not getattr(obj, "_is_protocol", False):  # a Protocol is never constructed
+                    yield f"{name}.{attr}", obj
                 for meth, value in vars(obj).items():
                     if not meth.startswith("_") and (
                             inspect.isfunction(value)

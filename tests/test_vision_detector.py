@@ -225,3 +225,54 @@ def test_reference_frame_must_match():
     roi = pm.render(pose, roi=full.truth.uv_px)
     with pytest.raises(ValueError, match="same windows"):
         det.detect(full, reference=roi)
+
+
+def _frame_fields(fr):
+    return dict(gain_e_per_dn=fr.gain_e_per_dn, offset_dn=fr.offset_dn,
+                adc_max_dn=fr.adc_max_dn, read_noise_e=fr.read_noise_e)
+
+
+def test_a_camera_frame_without_simulator_truth_gives_the_same_detections():
+    # The detector reads only the pixel windows and the conversion figures: a plain
+    # CameraFrame of the same pixels must give exactly what the photomatrix frame gives, for a
+    # full frame, tracking windows and a modulated reference.
+    from autoland.vision.frame import CameraFrame, ImageFrame
+
+    pm, det = make("paper-3", distractors=EDGE + floodlights(0.15), seed=6)
+    pose = GLIDE.camera_pose(1200.0, lateral_m=20.0, roll_deg=3.0)
+    full = pm.render(pose, exposure_s=pm.expected_exposure(pose))
+    roi = full.truth.uv_px + 0.4
+    win = pm.render(pose, roi=roi, exposure_s=pm.expected_exposure(pose))
+    ref = pm.render(pose, roi=roi, exposure_s=pm.expected_exposure(pose))
+    assert isinstance(full, ImageFrame)
+    plain_full = CameraFrame.from_image(full.image, **_frame_fields(full))
+    plain_win = CameraFrame(win.windows.copy(), win.origins_px.copy(), **_frame_fields(win))
+    plain_ref = CameraFrame(ref.windows.copy(), ref.origins_px.copy(), **_frame_fields(ref))
+    pairs = [(det.detect(full), det.detect(plain_full)),
+             (det.detect(win, predicted_px=roi), det.detect(plain_win, predicted_px=roi)),
+             (det.detect(win, predicted_px=roi, reference=ref),
+              det.detect(plain_win, predicted_px=roi, reference=plain_ref))]
+    assert pairs[0][0].has_fix and pairs[1][0].has_fix
+    for a, b in pairs:
+        np.testing.assert_array_equal(a.found, b.found)
+        np.testing.assert_array_equal(a.uv_px, b.uv_px)
+        assert a.reason == b.reason and repr(a.blobs) == repr(b.blobs)
+    # And one pixel changed changes the result: the comparison can fail.
+    bumped = plain_full.windows.copy()
+    j = int(np.flatnonzero(pairs[0][0].found)[0])
+    u, v = np.rint(pairs[0][0].uv_px[j]).astype(int)
+    bumped[0, v, u + 1] += 200
+    moved = det.detect(CameraFrame(bumped, plain_full.origins_px, **_frame_fields(full)))
+    assert not np.array_equal(moved.uv_px[j], pairs[0][0].uv_px[j])
+
+
+def test_camera_frame_refuses_what_the_detector_cannot_read():
+    from autoland.vision.frame import CameraFrame
+
+    with pytest.raises(ValueError, match="uint16"):
+        CameraFrame.from_image(np.zeros((4, 4)), 1.0, 10, 4095, 2.0)
+    with pytest.raises(ValueError, match="origins_px"):
+        CameraFrame(np.zeros((2, 3, 3), np.uint16), np.zeros((1, 2)), 1.0, 10, 4095, 2.0)
+    with pytest.raises(ValueError, match="gain"):
+        CameraFrame.from_image(np.zeros((4, 4), np.uint16), 0.0, 10, 4095, 2.0)
+

@@ -18,10 +18,12 @@ from autoland.vision.centroid import (
     centroid_parabola,
 )
 from autoland.vision.detector import Blob, Detections, Detector, DetectorConfig
+from autoland.vision.frame import CameraFrame, ImageFrame
 from autoland.vision.identify import ApproachCorridor, ConstellationMatcher, match_tracking
 
 __all__ = [
-    "ApproachCorridor", "Blob", "CENTROID_METHODS", "ConstellationMatcher", "Detections",
+    "ApproachCorridor", "Blob", "CENTROID_METHODS", "CameraFrame", "ConstellationMatcher",
+    "Detections", "ImageFrame",
     "Detector", "DetectorConfig", "centroid_cog", "centroid_crlb_px", "centroid_crlb_px_batch",
     "centroid_gauss",
     "centroid_parabola", "match_tracking",

@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import ndtr
 
-from autoland.sensor._kernels import gauss_fit
+from autoland.vision._kernels import gauss_fit
 
 FloatArray = NDArray[np.float64]
 CENTROID_METHODS = ("cog", "parabola", "gauss")
@@ -163,7 +163,7 @@ def centroid_gauss(
     Notes
     -----
     The windows are fitted together by a compiled kernel
-    (:func:`autoland.sensor._kernels.gauss_fit`): every window takes the same number of
+    (:func:`autoland.vision._kernels.gauss_fit`): every window takes the same number of
     steps, until none moves by more than ``tolerance_px``. Each step solves the 4×4 normal
     equations (scaled to unit diagonal, ridge 10⁻⁹) by Gaussian elimination; a window whose
     step is not finite is marked not ``ok``.

@@ -1,6 +1,7 @@
 """Beacon detector: frame → identified sub-pixel beacon centres with a quality figure.
 
-Steps, for each window of a :class:`autoland.sensor.photomatrix.Frame`:
+Steps, for each window of a frame (:class:`autoland.vision.frame.ImageFrame`: the pixel
+windows and the sensor's conversion figures, which the simulator's photomatrix frames have):
 
 1. Convert to electrons; optionally subtract a beacons-off reference frame (modulated
    beacons), which removes a sunlit background and fixed hot pixels at √2 more noise.
@@ -22,7 +23,7 @@ Steps, for each window of a :class:`autoland.sensor.photomatrix.Frame`:
    carries no fix and the reason. Nothing here raises on an empty or saturated frame.
 
 Speed: steps 3–6 and the acquisition geometry run in compiled kernels
-(:mod:`autoland.sensor._kernels`) that read the frame's uint16 windows directly (no float
+(:mod:`autoland.vision._kernels`) that read the frame's uint16 windows directly (no float
 copies of the frame); the grey opening is OpenCV's. The per-pixel arithmetic is float32, in
 the order of the NumPy references of ``tests/test_sensor_kernels.py``, so the same frame gives
 the same blobs; of equally bright local maxima within 2 px the earlier pixel (raster order)
@@ -39,14 +40,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from autoland.constellation import Constellation
 from autoland.frames import image_yz_to_pixel
-from autoland.sensor import _kernels as kern
 from autoland.sensor.camera import Camera, pixel_integrated_gaussian
-from autoland.sensor.photomatrix import Frame
+from autoland.vision import _kernels as kern
 from autoland.vision.centroid import (
     CENTROID_METHODS,
     centroid_cog,
     centroid_parabola,
 )
+from autoland.vision.frame import ImageFrame
 from autoland.vision.identify import (
     ApproachCorridor,
     ConstellationMatcher,
@@ -267,19 +268,20 @@ class Detector:
     # -- public -----------------------------------------------------------------------------
     def detect(
         self,
-        frame: Frame,
+        frame: ImageFrame,
         predicted_px: ArrayLike | dict | None = None,
-        reference: Frame | None = None,
+        reference: ImageFrame | None = None,
     ) -> Detections:
         """Find and identify the beacons in a frame.
 
         Parameters
         ----------
-        frame : Frame
+        frame : ImageFrame
+            The pixel windows to search (a photomatrix frame, or a :class:`CameraFrame`).
         predicted_px : array (n, 2) or dict id -> (u, v), optional
             Predicted image positions (distorted pixels) for tracking; NaN or missing for
             beacons without a prediction. None acquires from the constellation geometry.
-        reference : Frame, optional
+        reference : ImageFrame, optional
             A frame with the (modulated) beacons off, same windows, subtracted first.
 
         Returns
@@ -359,7 +361,7 @@ class Detector:
         return self.matcher.match(rays, flux, project, focal_px=cam.focal_length_px,
                                   image_size_px=(cam.width_px, cam.height_px))
 
-    def _prepare(self, frame: Frame, reference: Frame | None) -> dict:
+    def _prepare(self, frame: ImageFrame, reference: ImageFrame | None) -> dict:
         """Background level and noise model of the windows, and the pixels above threshold.
 
         The noise model is σ²_DN = max(a (level − offset) + b, b); β (the level's bias) and s
@@ -449,7 +451,8 @@ class Detector:
             self._sample_cache = (n, idx)
         return self._sample_cache[1]
 
-    def _blobs(self, frame: Frame, reference: Frame | None) -> tuple[list[Blob], FloatArray]:
+    def _blobs(self, frame: ImageFrame,
+               reference: ImageFrame | None) -> tuple[list[Blob], FloatArray]:
         cfg = self.config
         cam = self.camera
         p = self._prepare(frame, reference)
@@ -491,7 +494,7 @@ class Detector:
 
     def _measure(self, frame, p, ints, flags, reals, sat_dn):
         """Step 6 with the centre-of-gravity or log-parabola estimator (see
-        :func:`autoland.sensor._kernels.measure_candidates` for the Gaussian fit)."""
+        :func:`autoland.vision._kernels.measure_candidates` for the Gaussian fit)."""
         cam = self.camera
         k, h, w = p["shape"]
         code = ints[:, 6].copy()

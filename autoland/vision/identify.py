@@ -32,8 +32,8 @@ from scipy.optimize import linear_sum_assignment
 from scipy.spatial import cKDTree
 
 from autoland.constellation import Constellation
-from autoland.sensor import _kernels as kern
 from autoland.sensor.radiometry import Emitter
+from autoland.vision import _kernels as kern
 
 FloatArray = NDArray[np.float64]
 _UP = np.array([0.0, 1.0, 0.0])
@@ -283,7 +283,7 @@ class ConstellationMatcher:
     def _describe(self, cams: FloatArray, basis) -> tuple[FloatArray, FloatArray, NDArray]:
         """Descriptor (H, 3), base angle (H,) and basis-frame coordinates of all beacons (NaN
         for those behind), from camera positions (H, 3) (compiled:
-        :func:`autoland.sensor._kernels.describe_cameras`)."""
+        :func:`autoland.vision._kernels.describe_cameras`)."""
         return kern.describe_cameras(np.ascontiguousarray(cams, dtype=float), self.positions,
                                      np.asarray(basis, dtype=np.int64))
 
@@ -293,7 +293,7 @@ class ConstellationMatcher:
         Finite-difference Jacobian (step 10⁻⁴ of the distance to the basis centroid), steps
         limited to 0.3 of that distance, the height kept ≥ 0.05 m, until no hypothesis moves
         by more than 10⁻⁷ of its distance (compiled:
-        :func:`autoland.sensor._kernels.refine_cameras`).
+        :func:`autoland.vision._kernels.refine_cameras`).
         """
         return kern.refine_cameras(np.ascontiguousarray(cams, dtype=float),
                                    np.ascontiguousarray(target, dtype=float), self.positions,
