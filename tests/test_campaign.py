@@ -262,23 +262,26 @@ def test_explicit_cells_cross_the_sweep_and_feed_the_minimum_study(tmp_path):
     assert (point.visibility_m, point.n, point.successes) == (600.0, 3, 2)
 
 
-def test_progress_in_a_log_comes_every_tenth_of_the_runs_or_every_minute(capsys, monkeypatch):
+def test_progress_in_a_log_comes_every_tenth_of_the_runs_or_every_minute():
     """Not on a terminal: a line at every 10 % of the runs, and at least once a minute
     between them (an hour-long study would otherwise be silent for minutes)."""
-    from autoland.campaign import runner
+    import io
+
+    from autoland.campaign.cli import ProgressPrinter
+    from autoland.campaign.runner import CampaignProgress
 
     clock = [1000.0]
-    monkeypatch.setattr(runner.time, "perf_counter", lambda: clock[0])
-    monkeypatch.setattr(runner, "_last_log_line_s", -float("inf"))
-    lines = 0
+    log = io.StringIO()  # not a terminal
+    show = ProgressPrinter(log_every_s=60.0, stream=log, clock=lambda: clock[0])
     for done in range(1, 41):  # 1000 runs, one every 10 s: no 10 % step in these 40
         clock[0] += 10.0
-        runner.default_progress(runner.CampaignProgress(1000, done, 0, 0.0))
-        lines = len(capsys.readouterr().err.splitlines()) + lines
+        show(CampaignProgress(1000, done, 0, 0.0))
     # the first run, then one every 60 s of the 400 s: 1 + 6
-    assert lines == 7
-    runner.default_progress(runner.CampaignProgress(1000, 100, 0, 0.0))  # a 10 % step
-    assert "100/1000 runs" in capsys.readouterr().err
+    assert len(log.getvalue().splitlines()) == 7
+    show(CampaignProgress(1000, 100, 0, 0.0))  # a 10 % step, 30 s after the last line
+    assert len(log.getvalue().splitlines()) == 8
+    assert log.getvalue().splitlines()[-1].startswith("[###.")
+    assert "100/1000 runs" in log.getvalue().splitlines()[-1]
 
 
 def test_progress_eta_on_resume_counts_only_this_sessions_runs(monkeypatch):

@@ -25,6 +25,7 @@ from autoland.layout import (
     load_areas,
     optimize,
 )
+from autoland.layout.cli import search_progress_line
 
 ROOT = Path(__file__).resolve().parents[1]
 AREAS = ROOT / "layout-areas" / "uav-strip.toml"
@@ -65,7 +66,11 @@ def test_tiny_search_improves_paper_3_and_writes_a_loadable_layout(tmp_path):
     # Seeded with paper-3 the search can only keep or improve it; 130 evaluations (two
     # generations and a 40-step Nelder–Mead polish) gave 8.5 % (seeds 3, 4) and 17 % (seed 5).
     assert res.improvement > 1.03
-    assert len(lines) == 1 + 2 + 1 and lines[0].startswith("initial layout paper-3")
+    assert [step.stage for step in lines] == ["initial", "generation", "generation", "polish"]
+    assert lines[0].layout == "paper-3" and lines[0].best == res.initial_objective
+    assert lines[-1].best == res.history[-1] and lines[-1].evaluations == res.evaluations
+    assert search_progress_line(lines[0]).startswith("initial layout paper-3: objective ")
+    assert search_progress_line(lines[1]).startswith("generation 1/2: best ")
     out = res.write_toml(tmp_path / "opt.toml", ["test layout"])
     loaded = load_constellation(out)
     assert loaded.ids == ["M1", "M2", "M3"] and loaded.frame == "runway"

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from autoland.rng import module_rngs, run_seed_sequence
+from autoland.sim.cli import render_video_cli
 from autoland.sim.loop import RunResult
 from autoland.sim.recorder import STAGES
 from autoland.sim.scenario import Scenario
@@ -25,7 +26,6 @@ from autoland.sim.video import (
     frame_times,
     overlay_at,
     render_video,
-    render_video_cli,
     video_rng,
 )
 from autoland.sim.vision import VisionConfig

@@ -2,15 +2,22 @@
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import sys
+import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, TextIO
 
 import click
 
 from autoland.campaign.config import CampaignError, load_campaign
 from autoland.campaign.store import ResultStore, StoreError
+
+if TYPE_CHECKING:
+    from autoland.campaign.runner import CampaignProgress
 
 
 def _load(campaign_file: str, runs: int | None):
@@ -23,6 +30,46 @@ def _load(campaign_file: str, runs: int | None):
     except CampaignError as exc:
         raise click.UsageError(str(exc)) from None
     return campaign
+
+
+class ProgressPrinter:
+    """Campaign progress on stderr: a live line on a terminal; in a log, a line every 10 % of
+    the runs or every ``log_every_s``, whichever comes first.
+
+    Parameters
+    ----------
+    log_every_s : float
+        Longest gap between two lines in a log [s] (a long study is never silent longer).
+    stream : text stream, optional
+        Where to write (``sys.stderr`` at each call by default).
+    clock : callable
+        Monotonic clock [s].
+    """
+
+    def __init__(self, log_every_s: float = 60.0, stream: TextIO | None = None,
+                 clock: Callable[[], float] = time.perf_counter) -> None:
+        self.log_every_s = log_every_s
+        self.stream = stream
+        self.clock = clock
+        self._last_line_s = -math.inf
+
+    def __call__(self, state: CampaignProgress) -> None:
+        """Show ``state``.
+
+        Parameters
+        ----------
+        state : CampaignProgress
+            The campaign's counts so far.
+        """
+        out = self.stream or sys.stderr
+        if out.isatty():
+            print("\r" + state.line(), end="", file=out, flush=True)
+            return
+        now = self.clock()
+        if (state.done == state.total or state.done % max(state.total // 10, 1) == 0
+                or now - self._last_line_s >= self.log_every_s):
+            self._last_line_s = now
+            print(state.line(), file=out, flush=True)
 
 
 @click.command("run")
@@ -65,7 +112,7 @@ def run_cmd(
 ):
     """Run CAMPAIGN (a TOML file or a shipped name) and write its report; re-running the same
     command on the same --out resumes where it stopped."""
-    from autoland.campaign.runner import default_progress, run_campaign
+    from autoland.campaign.runner import run_campaign
 
     campaign = _load(campaign_file, runs)
     formats = _formats(formats)  # checked before anything runs
@@ -85,7 +132,7 @@ def run_cmd(
             workers=workers,
             scheduler=scheduler,
             batch_size=batch_size,
-            progress=default_progress,
+            progress=ProgressPrinter(),
             series_hz=series_hz,
         )
     except StoreError as exc:

@@ -96,19 +96,36 @@ def fly_run(
 
 @dataclass
 class CampaignProgress:
+    """A campaign's counts so far, as :func:`run_campaign` passes them to its ``progress``.
+
+    Parameters
+    ----------
+    total : int
+        Planned runs.
+    done : int
+        Runs stored, this session's and earlier ones.
+    failures : int
+        Runs of this session that did not land (come to a full stop).
+    started_s : float
+        ``time.perf_counter()`` when this session started [s].
+    resumed_from : int
+        Runs already stored when this process started (not counted in the rate).
+    outside_performance : int
+        Runs of this session not within every performance criterion (landed or not).
+    limit_exceeded : int
+        Runs of this session with at least one limit criterion exceeded.
+    """
+
     total: int
     done: int
     failures: int
-    """Runs of this session that did not land (come to a full stop)."""
     started_s: float
     resumed_from: int = 0
-    """Runs already stored when this process started (not counted in the rate)."""
     outside_performance: int = 0
-    """Runs of this session not within every performance criterion (landed or not)."""
     limit_exceeded: int = 0
-    """Runs of this session with at least one limit criterion exceeded."""
 
     def line(self) -> str:
+        """One line: a bar, the counts and the time left at this session's rate."""
         elapsed = time.perf_counter() - self.started_s
         rate = (self.done - self.resumed_from) / elapsed if elapsed > 0 else 0.0
         eta = (self.total - self.done) / rate if rate > 0 else float("inf")
@@ -366,20 +383,3 @@ def _run_dask(
         client.close()
         if cluster is not None:
             cluster.close()
-
-
-_LOG_EVERY_S = 60.0  # a log file of a long study gets a line at least this often
-_last_log_line_s = -math.inf
-
-
-def default_progress(state: CampaignProgress) -> None:
-    """A live line on a terminal; in a log, a line every 10 % of the runs or every minute."""
-    global _last_log_line_s
-    if sys.stderr.isatty():
-        print("\r" + state.line(), end="", file=sys.stderr, flush=True)
-        return
-    now = time.perf_counter()
-    if (state.done == state.total or state.done % max(state.total // 10, 1) == 0
-            or now - _last_log_line_s >= _LOG_EVERY_S):
-        _last_log_line_s = now
-        print(state.line(), file=sys.stderr, flush=True)

@@ -150,6 +150,29 @@ def _evaluate(const, setup):
     return evaluate(const, cam, mount, family, atm, noise, gates=gates)
 
 
+def search_progress_line(step) -> str:
+    """One stderr line for a step of :func:`autoland.layout.optimize.optimize`.
+
+    Parameters
+    ----------
+    step : SearchProgress
+        The step.
+
+    Returns
+    -------
+    str
+        The line, without a newline.
+    """
+    if step.stage == "initial":
+        return f"initial layout {step.layout}: objective {step.best:.4g} ({step.fits})"
+    if step.stage == "generation":
+        return (f"generation {step.generation}/{step.generations}: best {step.best:.4g} "
+                f"({step.evaluations} evaluations)")
+    if step.stage == "polish":
+        return f"polish: best {step.best:.4g} ({step.evaluations} evaluations)"
+    return f"nothing better than {step.layout} found: keeping it"
+
+
 def _out_dir(out: Path) -> Path:
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -284,7 +307,7 @@ def optimize_cmd(n_beacons, area_file, visibility_m, out_file, initial, camera, 
         n_beacons, areas, atmosphere=atm, camera=cam, mount=profile.mount, approach=family,
         noise=noise, budget=SearchBudget(maxiter, popsize, polish_evals, seed), initial=init,
         name=layout_name, description=description,
-        progress=lambda line: click.echo(line, err=True),
+        progress=lambda step: click.echo(search_progress_line(step), err=True),
         acquisition_check=not no_acquisition_check,
     )
     command = "autoland " + " ".join(shlex.quote(a) for a in sys.argv[1:]) \

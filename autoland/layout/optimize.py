@@ -225,6 +225,37 @@ class SearchBudget:
     seed_initial: bool = False
 
 
+@dataclass(frozen=True)
+class SearchProgress:
+    """One step of :func:`optimize`, as it passes them to its ``progress``.
+
+    Parameters
+    ----------
+    stage : {"initial", "generation", "polish", "kept initial"}
+        The initial layout evaluated, a generation of the global search done, the local
+        polish done, or the initial layout kept because nothing better was found.
+    best : float
+        Objective of the best layout so far (of the initial layout at "initial") [m].
+    evaluations : int
+        Objective evaluations so far.
+    generation, generations : int
+        The generation done and the generations of the search (``generation`` 0 outside the
+        "generation" stage).
+    layout : str
+        Name of the initial layout ('' when there is none).
+    fits : {"", "does not fit the areas", "seeds the search", "fits the areas"}
+        At "initial": how the initial layout stands to the allowed areas.
+    """
+
+    stage: str
+    best: float
+    evaluations: int
+    generation: int = 0
+    generations: int = 0
+    layout: str = ""
+    fits: str = ""
+
+
 @dataclass(eq=False)
 class OptimizationResult:
     """The best layout found and how it was found.
@@ -412,7 +443,7 @@ def optimize(
     initial: Constellation | None = None,
     name: str | None = None,
     description: str = "",
-    progress: Callable[[str], None] | None = None,
+    progress: Callable[[SearchProgress], None] | None = None,
     dense_check: Sequence[ApproachPath] | None = None,
     acquisition_check: bool = True,
 ) -> OptimizationResult:
@@ -439,7 +470,8 @@ def optimize(
     name, description : str
         Of the layout written.
     progress : callable, optional
-        Receives one line per generation and at the end (e.g. ``click.echo`` to stderr).
+        Receives a :class:`SearchProgress` for the initial layout, each generation, the
+        polish and the end.
     dense_check : sequence of ApproachPath, optional
         Paths for the geometric field-of-view and merging check
         (:func:`geometric_violations`); by default the design family resampled at 200 poses
@@ -475,7 +507,7 @@ def optimize(
     cam = camera_preset(camera) if isinstance(camera, str) else camera
     nz = noise or PixelNoise()
     enc = _Encoding(n_beacons, areas, name or f"optimised-{n_beacons}", description)
-    say = progress or (lambda line: None)
+    say = progress or (lambda step: None)
     count = [0]
     dense = list(dense_check) if dense_check is not None else _densified(fam)
 
@@ -506,14 +538,15 @@ def optimize(
         x0 = enc.encode(initial)
         fits = ("does not fit the areas" if x0 is None else
                 "seeds the search" if bud.seed_initial else "fits the areas")
-        say(f"initial layout {initial.name}: objective {init_obj:.4g} ({fits})")
+        say(SearchProgress("initial", init_obj, count[0], generations=bud.maxiter,
+                           layout=initial.name, fits=fits))
     history: list[float] = []
     rng = np.random.default_rng(bud.seed)
 
     def callback(intermediate_result) -> None:
         history.append(float(intermediate_result.fun))
-        say(f"generation {len(history)}/{bud.maxiter}: best {intermediate_result.fun:.4g} "
-            f"({count[0]} evaluations)")
+        say(SearchProgress("generation", float(intermediate_result.fun), count[0],
+                           generation=len(history), generations=bud.maxiter))
 
     res = differential_evolution(
         f, enc.bounds, maxiter=bud.maxiter, popsize=bud.popsize, tol=bud.tol, rng=rng,
@@ -541,12 +574,13 @@ def optimize(
             best_x[cont] = pol.x
             best_f = float(pol.fun)
         history.append(best_f)
-        say(f"polish: best {best_f:.4g} ({count[0]} evaluations)")
+        say(SearchProgress("polish", best_f, count[0], generations=bud.maxiter))
     best = enc.decode(best_x)
     ev = run(best)
     best_f = score(best, ev)
     if init_obj is not None and init_obj <= best_f:
-        say(f"nothing better than {initial.name} found: keeping it")
+        say(SearchProgress("kept initial", init_obj, count[0], generations=bud.maxiter,
+                           layout=initial.name))
         best, ev, best_f = initial, init_ev, init_obj
     settings = {
         "quantities": obj.quantities, "paths": len(fam), "atmosphere": atm.describe(),

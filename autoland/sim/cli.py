@@ -314,8 +314,6 @@ def cli(
         f"wrote {', '.join(str(p) for p in paths.values())}"
     )
     if video_path is not None:
-        from autoland.sim.video import render_video_cli
-
         render_video_cli(result, scenario, video_path, video_fps, quiet=quiet)
     if not s["success"]:
         sys.exit(1)
@@ -337,6 +335,71 @@ def _check_video(path, fps, out_dir):
         return check_fps(DEFAULT_FPS if fps is None else fps)
     except VideoError as exc:
         raise click.BadParameter(str(exc), param_hint="--video-fps") from None
+
+
+def render_video_cli(result, scenario, path: str | Path, fps: float,
+                     quiet: bool = False):
+    """``autoland fly --video``: render with a progress bar on stderr (a terminal's, unless
+    ``quiet``); report one line on stdout.
+
+    A run without a time series (it failed before flying) is reported on stderr and returns
+    None. A video that cannot be written is a :class:`click.UsageError` (exit status 2), so
+    a failed write never reads as success.
+
+    Parameters
+    ----------
+    result : RunResult
+        The run.
+    scenario : Scenario
+        The run's scenario.
+    path : str or Path
+        Output file (``.mp4``, ``.avi`` or ``.png``).
+    fps : float
+        Frame rate [frames/s].
+    quiet : bool
+        No progress bar.
+
+    Returns
+    -------
+    VideoInfo or None
+        What was written; None for a run without a time series.
+
+    Raises
+    ------
+    click.UsageError
+        The video could not be written.
+    """
+    import contextlib
+
+    from autoland.sim.video import STILL_SUFFIXES, VideoError, render_video, video_frame_count
+
+    def warn(text: str) -> None:
+        click.echo(text, err=True)
+
+    if not result.series or len(result.series.get("t_s", ())) == 0:
+        warn(f"warning: no video: the run has no time series ({result.summary.get('reason')})")
+        return None
+    still = Path(path).suffix.lower() in STILL_SUFFIXES
+    with contextlib.ExitStack() as stack:
+        progress = None
+        if not (quiet or still or not sys.stderr.isatty()):  # a bar is noise in a log file
+            bar = []
+
+            def progress(k: int) -> None:
+                if not bar:  # opened at the first frame, after any warning
+                    bar.append(stack.enter_context(click.progressbar(
+                        length=video_frame_count(result, fps), label=f"  rendering {path}",
+                        file=sys.stderr, show_eta=True, show_pos=True)))
+                bar[0].update(k)
+        try:
+            info = render_video(result, scenario, path, fps, progress=progress, warn=warn)
+        except VideoError as exc:
+            raise click.UsageError(f"no video: {exc}") from None
+    size = info.size_bytes / 1e6
+    what = "still" if still else f"{info.n_frames} frames at {info.fps:g} fps"
+    click.echo(f"  video: {info.path} ({what}, {info.width_px}x{info.height_px}, {size:.1f} MB"
+               f"{'' if info.visible_panel else ', SWIR panel only'})")
+    return info
 
 
 def _vision_config(visibility_m, illumination, power, constellation, fidelity, latency_s,

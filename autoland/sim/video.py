@@ -843,65 +843,6 @@ def video_frame_count(result, fps: float) -> int:
     return len(frame_times(result.series, fps))
 
 
-def render_video_cli(result, scenario, path: str | os.PathLike, fps: float,
-                     quiet: bool = False) -> VideoInfo | None:
-    """``autoland fly --video``: render with a progress bar on stderr (a terminal's, unless
-    ``quiet``); report one line on stdout.
-
-    A run without a time series (it failed before flying) is reported on stderr and returns
-    None. A video that cannot be written is a :class:`click.UsageError` (exit status 2), so
-    a failed write never reads as success.
-
-    Parameters
-    ----------
-    result : RunResult
-        The run.
-    scenario : Scenario
-        The run's scenario.
-    path : str or os.PathLike
-        Output file (``.mp4``, ``.avi`` or ``.png``).
-    fps : float
-        Frame rate [frames/s].
-    quiet : bool
-        No progress bar.
-
-    Raises
-    ------
-    click.UsageError
-        The video could not be written.
-    """
-    import sys
-
-    import click
-
-    def warn(text: str) -> None:
-        click.echo(text, err=True)
-
-    if not result.series or len(result.series.get("t_s", ())) == 0:
-        warn(f"warning: no video: the run has no time series ({result.summary.get('reason')})")
-        return None
-    still = Path(path).suffix.lower() in STILL_SUFFIXES
-    n = 1 if still else video_frame_count(result, fps)
-    try:
-        with ApproachVideo(result, scenario) as video:
-            if not video.has_visible:
-                warn(f"warning: video without the visible panel (pyrender/EGL unavailable: "
-                     f"{video.visible_error}); writing the SWIR panel alone")
-            if quiet or still or not sys.stderr.isatty():  # a bar is noise in a log file
-                info = video.write(path, fps)
-            else:
-                with click.progressbar(length=n, label=f"  rendering {path}", file=sys.stderr,
-                                       show_eta=True, show_pos=True) as bar:
-                    info = video.write(path, fps, progress=bar.update)
-    except VideoError as exc:
-        raise click.UsageError(f"no video: {exc}") from None
-    size = info.size_bytes / 1e6
-    what = "still" if still else f"{info.n_frames} frames at {info.fps:g} fps"
-    click.echo(f"  video: {info.path} ({what}, {info.width_px}x{info.height_px}, {size:.1f} MB"
-               f"{'' if info.visible_panel else ', SWIR panel only'})")
-    return info
-
-
 __all__ = [
     "ApproachVideo",
     "FrameOverlay",
@@ -915,6 +856,6 @@ __all__ = [
     "swir_display",
     "overlay_at",
     "render_video",
-    "render_video_cli",
+    "video_frame_count",
     "video_rng",
 ]
