@@ -169,6 +169,13 @@ def check_scheduler(address: str, timeout_s: float = 10.0) -> None:
     """Check ``--scheduler`` before anything is written: ``local``, or the address of a Dask
     scheduler that answers within ``timeout_s`` [s].
 
+    Parameters
+    ----------
+    address : str
+        ``local``, or a scheduler address such as ``tcp://HOST:8786``.
+    timeout_s : float
+        How long the scheduler has to answer [s].
+
     Raises
     ------
     click.BadParameter
@@ -198,6 +205,13 @@ def check_scheduler(address: str, timeout_s: float = 10.0) -> None:
 
 def check_writable(folder: Path, hint: str) -> None:
     """Create ``folder`` and write a probe file in it, before any work that writes there.
+
+    Parameters
+    ----------
+    folder : Path
+        The folder.
+    hint : str
+        The option that named it (``--out``), for the error.
 
     Raises
     ------

@@ -103,12 +103,33 @@ _DISTS = {"normal": {"mean", "sd"}, "uniform": {"low", "high"}, "choice": {"valu
 
 @dataclass(frozen=True)
 class Dispersion:
-    """One dispersed parameter."""
+    """One dispersed parameter.
+
+    Parameters
+    ----------
+    dist : {"normal", "uniform", "choice"}
+        The distribution.
+    params : dict
+        Its parameters, in the key's unit: ``mean`` (default 0) and ``sd`` for normal,
+        ``low`` and ``high`` for uniform, ``values`` for choice.
+    """
 
     dist: str
     params: dict[str, Any]
 
     def draw(self, rng: np.random.Generator):
+        """One draw.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The run's dispersion stream.
+
+        Returns
+        -------
+        float or value
+            A float (normal, uniform) or one of ``values`` (choice).
+        """
         if self.dist == "normal":
             return float(rng.normal(self.params.get("mean", 0.0), self.params["sd"]))
         if self.dist == "uniform":
@@ -119,7 +140,33 @@ class Dispersion:
 
 @dataclass(frozen=True)
 class Campaign:
-    """A validated campaign."""
+    """A validated campaign.
+
+    Parameters
+    ----------
+    name : str
+        Its name (a safe folder name; the default results folder).
+    description : str
+        Free text for the report.
+    runs_per_cell : int
+        Runs in each sweep cell.
+    seed : int
+        Campaign seed; each run's streams derive from it and the run index.
+    wall_limit_s : float
+        Wall-clock limit of one run [s].
+    base : dict
+        Scenario keys set for every run (``[scenario]``).
+    dispersions : dict of str to Dispersion
+        Dispersed scenario keys (``[dispersions]``); numeric ones add to the base value.
+    sweep : dict of str to list
+        Sweep axes (``[sweep]``), crossed in the order written.
+    source : Path, optional
+        The file it was loaded from.
+    raw : dict
+        The parsed file, as stored with the results.
+    explicit_cells : tuple of dict
+        The file's ``[[cell]]`` tables, in order.
+    """
 
     name: str
     description: str
@@ -132,7 +179,6 @@ class Campaign:
     source: Path | None = None
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
     explicit_cells: tuple[dict[str, Any], ...] = ()
-    """The file's ``[[cell]]`` tables, in order."""
 
     @property
     def cells(self) -> list[dict[str, Any]]:
@@ -150,7 +196,18 @@ class Campaign:
         return max(len(self.explicit_cells), 1) * math.prod(len(v) for v in self.sweep.values())
 
     def cell(self, index: int) -> dict[str, Any]:
-        """Cell ``index`` of :attr:`cells`, built alone (a large sweep is never listed)."""
+        """Cell ``index`` of :attr:`cells`, built alone (a large sweep is never listed).
+
+        Parameters
+        ----------
+        index : int
+            0 to :attr:`n_cells` − 1.
+
+        Returns
+        -------
+        dict
+            The cell's scenario keys.
+        """
         product_size = math.prod(len(v) for v in self.sweep.values())
         explicit, rest = divmod(index, product_size)
         combo: dict[str, Any] = {}
@@ -184,6 +241,15 @@ class Campaign:
 
     def with_runs(self, runs_per_cell: int) -> Campaign:
         """This campaign with ``runs_per_cell`` runs in each cell.
+
+        Parameters
+        ----------
+        runs_per_cell : int
+            Runs in each sweep cell.
+
+        Returns
+        -------
+        Campaign
 
         Raises
         ------
@@ -223,6 +289,21 @@ class Campaign:
 
         Drawn from the run's own dispersion stream, so a run's inputs depend on the seed and
         the run index only (not on the worker that flies it, nor on other runs).
+
+        Parameters
+        ----------
+        run : int
+            Run index, 0 to :attr:`total_runs` − 1.
+
+        Returns
+        -------
+        dict
+            Scenario key -> value, and ``cell`` (the run's cell index).
+
+        Raises
+        ------
+        IndexError
+            For a run outside the campaign.
         """
         if not 0 <= run < self.total_runs:
             raise IndexError(f"run {run}: the campaign has runs 0..{self.total_runs - 1}")
@@ -239,12 +320,37 @@ class Campaign:
         return values
 
     def scenario(self, run: int) -> Scenario:
+        """The scenario of run ``run``.
+
+        Parameters
+        ----------
+        run : int
+            Run index, 0 to :attr:`total_runs` − 1.
+
+        Returns
+        -------
+        Scenario
+        """
         return scenario_from_inputs(self.inputs(run), self.seed, run)
 
 
 def scenario_from_inputs(v: dict[str, Any], seed: int, run: int | None) -> Scenario:
     """Build the Scenario a set of campaign inputs describes (unset keys take
-    :data:`~autoland.sim.scenario.SCENARIO_DEFAULTS`)."""
+    :data:`~autoland.sim.scenario.SCENARIO_DEFAULTS`).
+
+    Parameters
+    ----------
+    v : dict
+        Scenario key -> value, in the keys' units (as :meth:`Campaign.inputs` gives them).
+    seed : int
+        Campaign seed.
+    run : int or None
+        Run index (None for a scenario outside a campaign).
+
+    Returns
+    -------
+    Scenario
+    """
     v = {**SCENARIO_DEFAULTS, **v}
     sigma = v.get("turbulence_sigma_m_s")
     if sigma is not None:
@@ -325,7 +431,17 @@ draw beyond it, 6e-5 of them, is flown and fails as a recorded run)."""
 
 
 def safe_name(text: Any) -> bool:
-    """Whether ``text`` is a name usable as a folder name and a preset name."""
+    """Whether ``text`` is a name usable as a folder name and a preset name.
+
+    Parameters
+    ----------
+    text : any
+        The candidate (anything but a str is refused).
+
+    Returns
+    -------
+    bool
+    """
     return isinstance(text, str) and bool(_SAFE_NAME.fullmatch(text)) and ".." not in text
 
 
@@ -369,6 +485,22 @@ def _check_number(path, where, value, what: str, positive: bool = False) -> floa
 
 
 def resolve_campaign_path(name_or_path: str | Path) -> Path:
+    """The campaign file a path or a shipped campaign's name refers to.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        An existing file, or the name of one in ``campaigns/``.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    FileNotFoundError
+        Neither: the message lists the shipped campaigns.
+    """
     path = Path(name_or_path)
     if path.is_file():
         return path
@@ -398,6 +530,18 @@ def read_toml(path: Path, error: type[ValueError] = ValueError) -> dict[str, Any
     """Parse a TOML file with bounds on what it may hold, so that no file can hang the parser
     or exhaust memory or the stack: at most 1 MiB, dotted keys of at most 16 parts, nesting at
     most 12 deep.
+
+    Parameters
+    ----------
+    path : Path
+        The file.
+    error : type of ValueError
+        The exception to raise (e.g. :class:`CampaignError`).
+
+    Returns
+    -------
+    dict
+        The parsed table.
 
     Raises
     ------
@@ -432,7 +576,24 @@ def read_toml(path: Path, error: type[ValueError] = ValueError) -> dict[str, Any
 
 
 def load_campaign(name_or_path: str | Path) -> Campaign:
-    """Load and validate a campaign file (path, or name of a shipped one)."""
+    """Load and validate a campaign file (path, or name of a shipped one).
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A campaign file, or the name of one in ``campaigns/``.
+
+    Returns
+    -------
+    Campaign
+
+    Raises
+    ------
+    FileNotFoundError
+        No such file or shipped campaign.
+    CampaignError
+        The file is not a valid campaign (the message names the file and the key).
+    """
     path = resolve_campaign_path(name_or_path)
     return campaign_from_raw(read_toml(path, CampaignError), path)
 
@@ -440,7 +601,17 @@ def load_campaign(name_or_path: str | Path) -> Campaign:
 def sweep_axes(raw: dict[str, Any]) -> dict[str, list]:
     """Every varied parameter of a campaign definition (as stored with its results) and its
     values in order of appearance: the ``[sweep]`` axes and the keys of its ``[[cell]]``
-    tables. Explicit cells need not cover the product of these values."""
+    tables. Explicit cells need not cover the product of these values.
+
+    Parameters
+    ----------
+    raw : dict
+        A parsed campaign definition.
+
+    Returns
+    -------
+    dict of str to list
+    """
     axes: dict[str, list] = {}
     for cell in raw.get("cell", []):
         for key, value in cell.items():
@@ -541,7 +712,20 @@ def _one_line(exc: BaseException) -> str:
 
 def constellation_problem(name: str, for_vision: bool = True) -> str | None:
     """Why constellation ``name`` cannot be used (None when it can): it does not load, or,
-    ``for_vision``, it has fewer than 3 beacons or they are collinear (no pose from them)."""
+    ``for_vision``, it has fewer than 3 beacons or they are collinear (no pose from them).
+
+    Parameters
+    ----------
+    name : str
+        A shipped constellation's name or a ``.toml`` file.
+    for_vision : bool
+        Also require a pose to be possible from it.
+
+    Returns
+    -------
+    str or None
+        One line saying what is wrong.
+    """
     from autoland.constellation import load_constellation
     from autoland.data import resolve_preset
     from autoland.sensor.radiometry import Emitter
@@ -589,7 +773,24 @@ def constellation_problem(name: str, for_vision: bool = True) -> str | None:
 
 
 def campaign_from_raw(raw: dict[str, Any], path: Path) -> Campaign:
-    """Validate a parsed campaign definition (``path`` names it in messages)."""
+    """Validate a parsed campaign definition.
+
+    Parameters
+    ----------
+    raw : dict
+        The parsed file.
+    path : Path
+        The file, named in messages (and the name's default).
+
+    Returns
+    -------
+    Campaign
+
+    Raises
+    ------
+    CampaignError
+        Naming the file, the key and what is accepted.
+    """
     unknown = sorted(set(raw) - _TOP_KEYS)
     if unknown:
         raise CampaignError(

@@ -62,6 +62,23 @@ def fly_run(
 
     With ``series_hz`` the row carries the time series decimated to about that rate under
     ``"_series"``; the driver stores it in its own file, not in the results table.
+
+    Parameters
+    ----------
+    campaign_path : str
+        The campaign file (each worker loads and caches it).
+    runs_per_cell : int
+        Runs per cell, as the driver planned them.
+    run : int
+        Run index.
+    series_hz : float, optional
+        Rate of the time series to return with the row [Hz]; None returns none.
+
+    Returns
+    -------
+    dict
+        The run's row: its inputs (``input_<key>``) and its summary; a run that raised has
+        ``success`` false and the exception as its ``reason``.
     """
     from autoland.sim.loop import run as simulate
 
@@ -141,7 +158,21 @@ class CampaignProgress:
 
 def failed_row(campaign: Campaign, run: int, reason: str) -> dict[str, Any]:
     """The row of a run that could not be flown (its inputs, ``status`` failed and
-    ``reason``); the store fills every other column with its default."""
+    ``reason``); the store fills every other column with its default.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        The campaign.
+    run : int
+        Run index.
+    reason : str
+        Why it was not flown.
+
+    Returns
+    -------
+    dict
+    """
     inputs = campaign.inputs(run)
     row: dict[str, Any] = {"run": run, "cell": inputs.pop("cell")}
     row.update({f"input_{k}": v for k, v in sorted(inputs.items())})
@@ -164,6 +195,30 @@ def run_campaign(
     series_hz: float | None = None,
 ) -> ResultStore:
     """Run every planned run not yet in ``out_dir``; resumable and idempotent.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        The campaign.
+    out_dir : str or Path
+        Results folder (created; a folder holding this campaign's runs is resumed).
+    workers : int, optional
+        Local worker processes (all cores by default); ignored with ``scheduler``.
+    scheduler : str, optional
+        ``local`` for a Dask LocalCluster, or a Dask scheduler's address.
+    batch_size : int
+        Rows per Parquet part.
+    batch_seconds : float
+        A part is written at least this often while runs come in [s].
+    progress : callable, optional
+        Called with a :class:`CampaignProgress` after each run.
+    series_hz : float, optional
+        Also store each run's time series at about this rate [Hz] in ``DIR/series/``.
+
+    Returns
+    -------
+    ResultStore
+        The store, holding every planned run.
 
     Raises
     ------

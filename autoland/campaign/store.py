@@ -56,13 +56,25 @@ def _oserror(path: Path, exc: OSError) -> StoreError:
 
 
 class ResultStore:
-    """Append-only store of run rows under ``root``."""
+    """Append-only store of run rows under ``root``.
+
+    Parameters
+    ----------
+    root : str or Path
+        The results folder.
+
+    Attributes
+    ----------
+    parts : Path
+        ``root/runs.parquet``, the folder of part files.
+    columns : dict of str to str or None
+        Column -> kind of the rows this store writes (set by :meth:`open_for`).
+    """
 
     def __init__(self, root: str | Path):
         self.root = Path(root)
         self.parts = self.root / "runs.parquet"
         self.columns: dict[str, str] | None = None
-        """Column -> kind of the rows this store writes (set by :meth:`open_for`)."""
 
     # -- one writer -------------------------------------------------------------------------
     @contextlib.contextmanager
@@ -155,6 +167,16 @@ class ResultStore:
         """Create the directory for ``campaign`` or check that it holds the same campaign.
 
         Removes leftover temporary parts (call it holding :meth:`lock`).
+
+        Parameters
+        ----------
+        campaign : Campaign
+            The campaign whose rows this store will write.
+
+        Raises
+        ------
+        StoreError
+            The folder holds another campaign, or cannot be written.
         """
         meta_path = self.root / "campaign.json"
         meta = {
@@ -218,8 +240,19 @@ class ResultStore:
         return max(indices, default=-1) + 1
 
     def write(self, rows: list[dict[str, Any]], digest: str) -> Path | None:
-        """Write one part atomically, every row with every column. Returns its path (None for
-        no rows).
+        """Write one part atomically, every row with every column.
+
+        Parameters
+        ----------
+        rows : list of dict
+            Run rows (run summaries with the campaign columns).
+        digest : str
+            The campaign's digest, recorded in the part's metadata.
+
+        Returns
+        -------
+        Path or None
+            The part written (None for no rows).
 
         Raises
         ------
@@ -256,7 +289,25 @@ class ResultStore:
         return path
 
     def write_series(self, run: int, series: dict[str, np.ndarray]) -> Path:
-        """Store one run's decimated time series as ``series/run-NNNNNN.parquet`` (atomic)."""
+        """Store one run's decimated time series as ``series/run-NNNNNN.parquet`` (atomic).
+
+        Parameters
+        ----------
+        run : int
+            Run index.
+        series : dict of str to ndarray
+            Column name -> values (equal lengths).
+
+        Returns
+        -------
+        Path
+            The file written.
+
+        Raises
+        ------
+        StoreError
+            When it cannot be written.
+        """
         import pyarrow as pa
         import pyarrow.parquet as pq
 
@@ -275,7 +326,17 @@ class ResultStore:
 
     def read(self, columns: list[str] | None = None):
         """All rows as a pyarrow Table, sorted by run (duplicates, which the driver never
-        writes, would be dropped keeping the first)."""
+        writes, would be dropped keeping the first).
+
+        Parameters
+        ----------
+        columns : list of str, optional
+            Only these columns (and ``run``); every column by default.
+
+        Returns
+        -------
+        pyarrow.Table
+        """
         import pyarrow as pa
         import pyarrow.parquet as pq
 
@@ -318,12 +379,32 @@ def stored_columns(input_kinds: dict[str, str]) -> dict[str, str]:
 
 
 def row_schema(input_kinds: dict[str, str]):
-    """The pyarrow schema of a campaign's rows (see :func:`stored_columns`)."""
+    """The pyarrow schema of a campaign's rows (see :func:`stored_columns`).
+
+    Parameters
+    ----------
+    input_kinds : dict
+        Scenario key -> kind (``float`` or ``str``) of each input the campaign sets.
+
+    Returns
+    -------
+    pyarrow.Schema
+    """
     return row_schema_from_columns(stored_columns(input_kinds))
 
 
 def row_schema_from_columns(columns: dict[str, str]):
-    """The pyarrow schema of rows with ``columns`` (name -> field kind)."""
+    """The pyarrow schema of rows with ``columns`` (name -> field kind).
+
+    Parameters
+    ----------
+    columns : dict of str to str
+        Column name -> field kind (as :func:`stored_columns` gives them).
+
+    Returns
+    -------
+    pyarrow.Schema
+    """
     import pyarrow as pa
 
     return pa.schema([pa.field(name, arrow_type(kind)) for name, kind in columns.items()])
@@ -331,6 +412,17 @@ def row_schema_from_columns(columns: dict[str, str]):
 
 def conform(row: dict[str, Any], columns: dict[str, str]) -> dict[str, Any]:
     """``row`` with exactly ``columns``: defaults where missing, values coerced to their kind.
+
+    Parameters
+    ----------
+    row : dict
+        A run row.
+    columns : dict of str to str
+        Column name -> field kind.
+
+    Returns
+    -------
+    dict
 
     Raises
     ------

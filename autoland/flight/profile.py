@@ -84,12 +84,39 @@ REQUIRED_GAINS = (
 
 
 def profile_names() -> list[str]:
+    """Names of the shipped profiles (``aircraft/profiles/*.toml``), sorted."""
     return sorted(p.stem for p in (data_dir("aircraft") / "profiles").glob("*.toml"))
 
 
 @dataclass(frozen=True)
 class ApproachFigures:
-    """Approach figures of an airframe [SI]."""
+    """Approach figures of an airframe (the profile's ``[approach]`` table).
+
+    Parameters
+    ----------
+    speed_m_s : float
+        Approach airspeed [m/s].
+    glide_path_rad : float
+        Glide-path angle below the horizon [rad] (positive).
+    aim_point_x_m : float
+        Intended touchdown point past the threshold [m].
+    flap_setting : float
+        Flap command on the approach, as a fraction of full travel [-].
+    flare_height_m : float
+        Wheel height at which the flare starts [m].
+    touchdown_sink_m_s : float
+        Sink rate the flare aims for at touchdown [m/s].
+    decrab_height_m : float
+        Wheel height at which the crab is taken out in a crosswind [m].
+    gear_height_m : float
+        Height of the CG above the ground when the main wheels touch [m].
+    decision_height_m : float
+        Height of the decision gate [m].
+    stall_speed_m_s : float
+        Stall speed in the landing configuration [m/s].
+    max_alpha_rad : float
+        Angle of attack above which the aircraft counts as stalled [rad].
+    """
 
     speed_m_s: float
     glide_path_rad: float
@@ -99,7 +126,6 @@ class ApproachFigures:
     touchdown_sink_m_s: float
     decrab_height_m: float
     gear_height_m: float
-    """Height of the CG above the ground when the main wheels touch [m]."""
     decision_height_m: float
     stall_speed_m_s: float
     max_alpha_rad: float
@@ -107,7 +133,18 @@ class ApproachFigures:
 
 @dataclass(frozen=True)
 class ControlSigns:
-    """Multipliers mapping physical commands (pull, roll right, nose right) to the model's."""
+    """Multipliers mapping physical commands (pull, roll right, nose right) to the model's.
+
+    Parameters
+    ----------
+    aileron, elevator, rudder, steer : float
+        Sign (±1) of the model's aileron, elevator, rudder and nose-wheel steering commands
+        for roll right, pull, nose right and steer right [-].
+    aileron_sections : bool
+        The model has inner and outer aileron sections, commanded separately.
+    airbrakes : bool
+        The model has airbrakes the controller may use.
+    """
 
     aileron: float = 1.0
     elevator: float = -1.0
@@ -120,57 +157,108 @@ class ControlSigns:
 @dataclass(frozen=True)
 class PerformanceCriteria:
     """Touchdown performance criteria: each to be met in 95 % of landings (the 2σ touchdown
-    box of autoland certification, FAA AC 120-28D / CS-AWO; docs/references.md)."""
+    box of autoland certification, FAA AC 120-28D / CS-AWO; docs/references.md).
+
+    Parameters
+    ----------
+    zone_short_m : float
+        Touchdown no earlier than this before the aim point [m].
+    zone_long_m : float
+        Touchdown no later than this past the aim point [m].
+    max_abs_z_m : float
+        Lateral offset of the touchdown from the centreline [m].
+    max_sink_rate_m_s : float
+        Sink rate at main-gear contact [m/s].
+    max_abs_bank_rad : float
+        Bank at main-gear contact [rad].
+    max_heading_error_rad : float
+        Heading off the runway at main-gear contact (residual crab) [rad].
+    crosswind_max_abs_z_m : float
+        Lateral offset in a steady crosswind of at least ``crosswind_from_m_s`` [m].
+    crosswind_max_heading_error_rad : float
+        Residual crab in a steady crosswind of at least ``crosswind_from_m_s`` [rad].
+    crosswind_max_abs_bank_rad : float
+        Bank (the wing-low that holds the sideslip) in such a crosswind [rad].
+    crosswind_from_m_s : float
+        Steady crosswind component from which the crosswind figures apply [m/s].
+    """
 
     zone_short_m: float
-    """Touchdown no earlier than this before the aim point [m]."""
     zone_long_m: float
-    """Touchdown no later than this past the aim point [m]."""
     max_abs_z_m: float
-    """Lateral offset of the touchdown from the centreline [m]."""
     max_sink_rate_m_s: float
-    """Sink rate at main-gear contact [m/s]."""
     max_abs_bank_rad: float
-    """Bank at main-gear contact [rad]."""
     max_heading_error_rad: float
-    """Heading off the runway at main-gear contact (residual crab) [rad]."""
     crosswind_max_abs_z_m: float
-    """Lateral offset in a steady crosswind of at least ``crosswind_from_m_s`` [m]."""
     crosswind_max_heading_error_rad: float
-    """Residual crab in a steady crosswind of at least ``crosswind_from_m_s`` [rad]."""
     crosswind_max_abs_bank_rad: float
-    """Bank (the wing-low that holds the sideslip) in such a crosswind [rad]."""
     crosswind_from_m_s: float
-    """Steady crosswind component from which the crosswind figures apply [m/s]."""
 
 
 @dataclass(frozen=True)
 class LimitCriteria:
     """Touchdown limit criteria: each at an average risk of at most 1e-6 per landing
-    (AC 120-28D). Figures of the airframe; the runway's length and width complete them."""
+    (AC 120-28D). Figures of the airframe; the runway's length and width complete them.
+
+    Parameters
+    ----------
+    max_sink_rate_m_s : float
+        Limit descent velocity of the landing gear [m/s].
+    max_abs_bank_rad : float
+        Bank at which a wing tip (or propeller, or tail) touches with the mains down [rad].
+    max_pitch_rad : float
+        Pitch at which the tail strikes with the mains down [rad].
+    max_abs_drift_rad : float
+        Drift at touchdown (heading against the ground track) beyond which the gear's side
+        load is not covered [rad].
+    main_gear_track_m : float
+        Distance between the main wheels [m]; a wheel beyond the runway edge is a limit.
+    stop_distance_m : float
+        Ground roll from touchdown to a stop, with margin [m]: a touchdown later than the
+        runway length less this does not stop on the runway.
+    min_go_around_height_m : float
+        A go-around begun with the wheels lower than this is a limit (ground contact while
+        the aircraft rotates to climb) [m].
+    """
 
     max_sink_rate_m_s: float
-    """Limit descent velocity of the landing gear [m/s]."""
     max_abs_bank_rad: float
-    """Bank at which a wing tip (or propeller, or tail) touches with the mains down [rad]."""
     max_pitch_rad: float
-    """Pitch at which the tail strikes with the mains down [rad]."""
     max_abs_drift_rad: float
-    """Drift at touchdown (heading against the ground track) beyond which the gear's side
-    load is not covered [rad]."""
     main_gear_track_m: float
-    """Distance between the main wheels [m]; a wheel beyond the runway edge is a limit."""
     stop_distance_m: float
-    """Ground roll from touchdown to a stop, with margin [m]: a touchdown later than the
-    runway length less this does not stop on the runway."""
     min_go_around_height_m: float
-    """A go-around begun with the wheels lower than this is a limit (ground contact while
-    the aircraft rotates to climb) [m]."""
 
 
 @dataclass(frozen=True)
 class AirframeProfile:
-    """Everything about an airframe that is not in its JSBSim model."""
+    """Everything about an airframe that is not in its JSBSim model.
+
+    Parameters
+    ----------
+    name : str
+        Profile name (``autoland-uav``, ``c172x``).
+    jsbsim_model : str
+        The JSBSim model it flies.
+    bundled : bool
+        The model is one of JSBSim's own (else it is loaded from the project's ``aircraft/``).
+    description : str
+        One line for reports.
+    approach : ApproachFigures
+        Approach figures.
+    signs : ControlSigns
+        Control sign conventions of the model.
+    performance : PerformanceCriteria
+        Touchdown performance criteria.
+    limit : LimitCriteria
+        Touchdown limit criteria.
+    mount : CameraMount
+        The camera mount the aircraft carries.
+    gains : dict of str to float
+        Controller gains (``[gains]``; units in each key's name).
+    source : Path, optional
+        The file it was loaded from.
+    """
 
     name: str
     jsbsim_model: str
@@ -185,6 +273,23 @@ class AirframeProfile:
     source: Path | None = None
 
     def gain(self, key: str) -> float:
+        """A controller gain.
+
+        Parameters
+        ----------
+        key : str
+            Its key in ``[gains]``.
+
+        Returns
+        -------
+        float
+            The gain (units as its key says).
+
+        Raises
+        ------
+        ProfileError
+            The profile has no such gain.
+        """
         try:
             return self.gains[key]
         except KeyError:
@@ -271,6 +376,16 @@ def _deg_to_rad_value(key: str, value: float) -> float:
 
 def load_profile(name_or_path: str | Path) -> AirframeProfile:
     """Load an airframe profile by name (``autoland-uav``, ``c172x``) or path.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A shipped profile's name, or a ``.toml`` file.
+
+    Returns
+    -------
+    AirframeProfile
+        With degrees converted to radians.
 
     Raises
     ------

@@ -29,7 +29,28 @@ __all__ = ["write_report", "CampaignData", "load_campaign_data"]
 
 @dataclass
 class CampaignData:
-    """One campaign's rows as numpy columns plus its definition."""
+    """One campaign's rows as numpy columns plus its definition.
+
+    Parameters
+    ----------
+    root : Path
+        The campaign's results folder.
+    meta : dict
+        Its ``campaign.json`` (the campaign definition).
+    columns : dict of str to ndarray
+        Every stored column but the profiles, one object array per column, in run order.
+    profile_x_m : ndarray (m,)
+        Distances of the ΔY/ΔZ profile samples from the threshold [m].
+    profile_dy_m, profile_dz_m : ndarray (n, m)
+        Lateral and vertical deviations of each run at those distances [m] (NaN where the
+        run has no profile).
+    limits : dict
+        The airframe's touchdown-box figures the plots draw (``max_abs_z_m``,
+        ``zone_short_m``, ``zone_long_m`` [m]) and its ``aircraft`` name; empty when the
+        campaign's airframe is unknown.
+    judged : JudgedRuns, optional
+        The runs judged against the touchdown criteria, computed on first use.
+    """
 
     root: Path
     meta: dict
@@ -50,6 +71,17 @@ class CampaignData:
 
 
 def load_campaign_data(root: Path) -> CampaignData:
+    """Read a campaign's result store for the report.
+
+    Parameters
+    ----------
+    root : Path
+        The campaign's results folder (``runs.parquet/`` and ``campaign.json``).
+
+    Returns
+    -------
+    CampaignData
+    """
     store = ResultStore(root)
     meta = store.campaign_meta()
     table = store.read()
@@ -550,7 +582,22 @@ def _cell_rows(d: CampaignData) -> tuple[list[str], list[list[str]]]:
 def write_report(
     dirs: list[Path], out_dir: Path, formats: tuple[str, ...] = ("html", "pdf")
 ) -> list[Path]:
-    """Write report.html / report.pdf for the campaigns in ``dirs`` into ``out_dir``."""
+    """Write report.html / report.pdf for the campaigns in ``dirs`` into ``out_dir``.
+
+    Parameters
+    ----------
+    dirs : list of Path
+        Results folders of the campaigns to report (compared side by side).
+    out_dir : Path
+        Where the report and its figures go (created if missing).
+    formats : tuple of str
+        ``"html"`` and/or ``"pdf"``.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
     datasets = [load_campaign_data(Path(d)) for d in dirs]
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -245,7 +245,18 @@ def _value_text(axis: str, value: Any) -> str:
 
 
 def group_label(group: Sequence[tuple[str, Any]]) -> str:
-    """Readable name of a group, e.g. ``"adaptive power, night"``."""
+    """Readable name of a group, e.g. ``"adaptive power, night"``.
+
+    Parameters
+    ----------
+    group : sequence of (str, value)
+        The group's (axis, value) pairs.
+
+    Returns
+    -------
+    str
+        ``"all runs"`` for an empty group.
+    """
     return ", ".join(_value_text(a, v) for a, v in group) or "all runs"
 
 
@@ -420,6 +431,15 @@ def claim_sentences(study: MinimumStudy) -> list[str]:
 
     Compares ``beacon_power = "fixed"`` with ``"auto"`` when both are swept; otherwise lists
     each group's minimum.
+
+    Parameters
+    ----------
+    study : MinimumStudy
+        The visibility study of a campaign.
+
+    Returns
+    -------
+    list of str
     """
     pct = f"{100 * study.target:g} %"
     conf = f"{100 * study.confidence:g} %"

@@ -58,7 +58,17 @@ class JudgedRuns:
         return len(self.rows)
 
     def count(self, attr: str) -> int:
-        """Runs whose verdict has ``attr`` true (``landed``, ``within_performance``)."""
+        """Runs whose verdict has ``attr`` true (``landed``, ``within_performance``).
+
+        Parameters
+        ----------
+        attr : str
+            A boolean attribute of the verdicts.
+
+        Returns
+        -------
+        int
+        """
         return sum(bool(getattr(v, attr)) for v in self.verdicts)
 
     def with_limit_exceeded(self) -> int:
@@ -101,7 +111,19 @@ def judge_runs(rows: Sequence[Mapping], aircraft: str) -> JudgedRuns | None:
 
 
 def performance_rows(runs: JudgedRuns) -> list[tuple[str, ...]]:
-    """(criterion, figure, met / touchdowns, rate with Wilson 95 % interval, verdict)."""
+    """(criterion, figure, met / touchdowns, rate with Wilson 95 % interval, verdict).
+
+    Parameters
+    ----------
+    runs : JudgedRuns
+        The campaign's runs with their verdicts.
+
+    Returns
+    -------
+    list of tuple of str
+        One row per performance criterion, as text for the report's table; empty when no
+        run touched down.
+    """
     out = []
     touched = [r for r in runs.rows if _finite(r.get("touchdown_x_m"))]
     if not touched:
@@ -152,6 +174,18 @@ def limit_rows(runs: JudgedRuns, seed: int = 0) -> list[tuple[str, ...]]:
     Value limits are extrapolated on each run's margin to its own limit (runways may differ
     between runs); event limits (a stall, a strike) have only their count, whose exact 95 %
     bound is about 3/n with none observed.
+
+    Parameters
+    ----------
+    runs : JudgedRuns
+        The campaign's runs with their verdicts.
+    seed : int
+        Seed of the bootstrap of the peaks-over-threshold bound (limit j uses ``seed + j``).
+
+    Returns
+    -------
+    list of tuple of str
+        One row per limit, as text for the report's table.
     """
     out = []
     crit_rows = [limit_criteria(runs.profile, *_runway(r)) for r in runs.rows]

@@ -10,7 +10,22 @@ from scipy import stats
 
 
 def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion (good at small n and near 0 or 1)."""
+    """Wilson score interval of a binomial proportion (good at small n and near 0 or 1).
+
+    Parameters
+    ----------
+    successes : int
+        Successes observed.
+    n : int
+        Trials.
+    confidence : float
+        Two-sided confidence of the interval [-].
+
+    Returns
+    -------
+    (float, float)
+        Lower and upper bounds of the proportion [-]; (0, 1) when n is 0.
+    """
     if n == 0:
         return (0.0, 1.0)
     z = stats.norm.ppf(0.5 + confidence / 2.0)
@@ -24,6 +39,20 @@ def ellipse(points: np.ndarray, probability: float, n_vertices: int = 100) -> np
     """Vertices of the 2-D Gaussian ellipse holding ``probability`` of the points' fitted
     distribution. The scale is the chi-square quantile with 2 degrees of freedom: a "2σ"
     ellipse holds only 86.5 %, so ellipses are labelled by their probability.
+
+    Parameters
+    ----------
+    points : ndarray (n, 2)
+        The points (any unit; the ellipse is in the same).
+    probability : float
+        Probability the ellipse holds under the fitted Gaussian [-].
+    n_vertices : int
+        Vertices of the closed outline.
+
+    Returns
+    -------
+    ndarray (n_vertices, 2)
+        The outline.
     """
     pts = np.asarray(points, dtype=float)
     mean = pts.mean(axis=0)
@@ -37,7 +66,22 @@ def ellipse(points: np.ndarray, probability: float, n_vertices: int = 100) -> np
 
 def tail_probability(values: np.ndarray, limit: float, upper: bool = True) -> float:
     """Probability of exceeding ``limit`` from a normal fitted to the values (the Gaussian
-    tail extrapolation autoland certification demonstrations use with a few hundred runs)."""
+    tail extrapolation autoland certification demonstrations use with a few hundred runs).
+
+    Parameters
+    ----------
+    values : ndarray
+        The sample (non-finite values are left out).
+    limit : float
+        The limit, in the values' unit.
+    upper : bool
+        Exceeding means above the limit (else below it).
+
+    Returns
+    -------
+    float
+        The probability [-]; NaN with fewer than 3 finite values.
+    """
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
     if len(v) < 3:
@@ -50,7 +94,22 @@ def tail_probability(values: np.ndarray, limit: float, upper: bool = True) -> fl
 
 def clopper_pearson_upper(failures: int, n: int, confidence: float = 0.95) -> float:
     """One-sided upper confidence bound of a failure probability from ``failures`` in ``n``
-    runs (exact binomial; with no failure it is 1 − (1 − confidence)^(1/n), about 3/n)."""
+    runs (exact binomial; with no failure it is 1 − (1 − confidence)^(1/n), about 3/n).
+
+    Parameters
+    ----------
+    failures : int
+        Failures observed.
+    n : int
+        Runs.
+    confidence : float
+        One-sided confidence of the bound [-].
+
+    Returns
+    -------
+    float
+        The bound [-]; 1 with no runs or only failures.
+    """
     if n == 0:
         return 1.0
     if failures >= n:
