@@ -42,3 +42,33 @@ def run_cli(capsys):
         return exc.value.code, out.out, out.err
 
     return _run
+
+
+# A small campaign that flies in seconds: the c172x 700 m out on noisy navigation, with a
+# normal height-offset dispersion. Each test module adds its own dispersions, cells or sweep.
+_SMALL_CAMPAIGN = """
+name = "{name}"
+runs = {runs}
+seed = {seed}
+wall_limit_s = 120
+[scenario]
+aircraft = "c172x"
+navigator = "noisy"
+start_distance_m = 700.0
+[dispersions]
+height_offset_m = {{ dist = "normal", sd = {height_sd_m} }}
+"""
+
+
+@pytest.fixture
+def small_campaign(tmp_path):
+    """``small_campaign(name, runs, seed, height_sd_m, rest)``: write ``tmp_path/NAME.toml``, a
+    small campaign (see ``_SMALL_CAMPAIGN``) followed by the TOML text ``rest``; its path."""
+
+    def _write(name: str, runs: int, seed: int, height_sd_m: float, rest: str = ""):
+        path = tmp_path / f"{name}.toml"
+        path.write_text(_SMALL_CAMPAIGN.format(name=name, runs=runs, seed=seed,
+                                               height_sd_m=height_sd_m) + rest)
+        return path
+
+    return _write

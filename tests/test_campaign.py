@@ -16,28 +16,18 @@ from autoland.campaign.runner import run_campaign
 from autoland.campaign.store import ResultStore
 from autoland.cli import main
 
-CAMPAIGN = """
-name = "{name}"
-runs = {runs}
-seed = 5
-wall_limit_s = 120
-[scenario]
-aircraft = "c172x"
-navigator = "noisy"
-start_distance_m = 700.0
-[dispersions]
-height_offset_m = {{ dist = "normal", sd = 2.0 }}
-lateral_offset_m = {{ dist = "uniform", low = -5.0, high = 5.0 }}
-{extra}
-[sweep]
-wind_speed_m_s = [0.0, 4.0]
-"""
 
+@pytest.fixture
+def write_campaign(small_campaign):
+    """``write_campaign(runs, name, extra)``: the shared small campaign with a lateral-offset
+    dispersion, ``extra`` TOML, and a two-cell crosswind sweep."""
 
-def _write(tmp_path, runs=2, name="small", extra=""):
-    path = tmp_path / f"{name}.toml"
-    path.write_text(CAMPAIGN.format(name=name, runs=runs, extra=extra))
-    return path
+    def _write(runs=2, name="small", extra=""):
+        rest = ('lateral_offset_m = { dist = "uniform", low = -5.0, high = 5.0 }\n'
+                f"{extra}\n[sweep]\nwind_speed_m_s = [0.0, 4.0]\n")
+        return small_campaign(name, runs, seed=5, height_sd_m=2.0, rest=rest)
+
+    return _write
 
 
 def _table(store):
@@ -57,8 +47,8 @@ def _assert_same(a, b):
 
 
 @pytest.mark.slow
-def test_same_results_with_1_and_2_workers_and_dask(tmp_path):
-    campaign = load_campaign(_write(tmp_path))
+def test_same_results_with_1_and_2_workers_and_dask(tmp_path, write_campaign):
+    campaign = load_campaign(write_campaign())
     one = run_campaign(campaign, tmp_path / "w1", workers=1)
     two = run_campaign(campaign, tmp_path / "w2", workers=2)
     _assert_same(_table(one), _table(two))
@@ -68,18 +58,18 @@ def test_same_results_with_1_and_2_workers_and_dask(tmp_path):
     _assert_same(_table(one), _table(dask))
 
 
-def test_runs_interleave_cells_and_inputs_depend_on_index_only(tmp_path):
-    c = load_campaign(_write(tmp_path, runs=3))
+def test_runs_interleave_cells_and_inputs_depend_on_index_only(tmp_path, write_campaign):
+    c = load_campaign(write_campaign(runs=3))
     assert [c.inputs(r)["cell"] for r in range(6)] == [0, 1, 0, 1, 0, 1]
     assert c.inputs(2) == c.with_runs(10).inputs(2)  # more runs: same inputs for old runs
     assert c.inputs(2)["height_offset_m"] != c.inputs(4)["height_offset_m"]
 
 
 @pytest.mark.slow
-def test_failing_run_is_recorded_and_others_complete(tmp_path):
+def test_failing_run_is_recorded_and_others_complete(tmp_path, write_campaign):
     # Some runs start below the stall speed: the flight model refuses them.
     extra = 'airspeed_m_s = { dist = "choice", values = [33.4, 10.0] }'
-    c = load_campaign(_write(tmp_path, runs=3, name="faulty", extra=extra))
+    c = load_campaign(write_campaign(runs=3, name="faulty", extra=extra))
     t = _table(run_campaign(c, tmp_path / "out", workers=2))
     assert sorted(t["run"]) == list(range(6))
     slow = [i for i, a in enumerate(t["input_airspeed_m_s"]) if a == 10.0]
@@ -91,8 +81,8 @@ def test_failing_run_is_recorded_and_others_complete(tmp_path):
 
 
 @pytest.mark.slow
-def test_resume_after_sigkill_keeps_every_run_exactly_once(tmp_path):
-    path = _write(tmp_path, runs=10, name="killme")
+def test_resume_after_sigkill_keeps_every_run_exactly_once(tmp_path, write_campaign):
+    path = write_campaign(runs=10, name="killme")
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "autoland.cli", "run", str(path), "--workers", "2",
            "--out", str(out), "--batch-size", "2", "--no-report"]
@@ -152,8 +142,8 @@ def test_bad_campaign_files_exit_2_one_line_nothing_written(tmp_path, body, need
 
 
 @pytest.mark.slow
-def test_rerun_reproduces_the_stored_run(tmp_path, capsys):
-    c = load_campaign(_write(tmp_path, runs=1, name="again"))
+def test_rerun_reproduces_the_stored_run(tmp_path, capsys, write_campaign):
+    c = load_campaign(write_campaign(runs=1, name="again"))
     out = tmp_path / "out"
     run_campaign(c, out, workers=1)
     row = {k: v[1] for k, v in _table(ResultStore(out)).items()}
@@ -180,8 +170,8 @@ def test_shipped_campaigns_are_valid(name):
 
 
 @pytest.mark.slow
-def test_decimated_series_are_kept_when_asked(tmp_path):
-    c = load_campaign(_write(tmp_path, runs=1, name="series"))
+def test_decimated_series_are_kept_when_asked(tmp_path, write_campaign):
+    c = load_campaign(write_campaign(runs=1, name="series"))
     store = run_campaign(c, tmp_path / "out", workers=2, series_hz=2.0)
     import pyarrow.parquet as pq
 
@@ -194,8 +184,8 @@ def test_decimated_series_are_kept_when_asked(tmp_path):
 
 
 @pytest.mark.slow
-def test_reading_some_columns_keeps_the_run_key(tmp_path):
-    c = load_campaign(_write(tmp_path, runs=1, name="cols"))
+def test_reading_some_columns_keeps_the_run_key(tmp_path, write_campaign):
+    c = load_campaign(write_campaign(runs=1, name="cols"))
     store = run_campaign(c, tmp_path / "out", workers=1)
     t = store.read(columns=["success"])
     assert t.column_names == ["run", "success"] and t.column("run").to_pylist() == [0, 1]
@@ -216,11 +206,11 @@ def test_reading_a_column_only_some_parts_have(tmp_path):
 
 
 @pytest.mark.slow
-def test_run_cli_keeps_series_at_the_asked_rate(tmp_path):
+def test_run_cli_keeps_series_at_the_asked_rate(tmp_path, write_campaign):
     """`autoland run --series-hz` reaches the runner (it once stopped at the CLI)."""
     import pyarrow.parquet as pq
 
-    path = _write(tmp_path, runs=1, name="cliseries")
+    path = write_campaign(runs=1, name="cliseries")
     with pytest.raises(SystemExit) as exc:
         main(["run", str(path), "--workers", "1", "--out", str(tmp_path / "o"), "--no-report",
               "--series-hz", "2"])
@@ -231,7 +221,7 @@ def test_run_cli_keeps_series_at_the_asked_rate(tmp_path):
     assert np.allclose(dt, 0.5, atol=0.02)  # 2 Hz from the 60 Hz controller rate
 
 
-def test_explicit_cells_cross_the_sweep_and_feed_the_minimum_study(tmp_path):
+def test_explicit_cells_cross_the_sweep_and_feed_the_minimum_study(tmp_path, write_campaign):
     """[[cell]] tables are cells in file order, each crossed with the sweep's product; the
     report's axes (sweep_axes) list every varied key, and the minimum study groups explicit
     cells that do not cover the product (absent combinations are absent groups)."""
@@ -240,7 +230,7 @@ def test_explicit_cells_cross_the_sweep_and_feed_the_minimum_study(tmp_path):
 
     extra = ('[[cell]]\nvisibility_m = 800.0\nbeacon_power = "fixed"\n'
              '[[cell]]\nvisibility_m = 600.0\nbeacon_power = "auto"\n')
-    c = load_campaign(_write(tmp_path, extra=extra))
+    c = load_campaign(write_campaign(extra=extra))
     assert c.cells == [
         {"visibility_m": 800.0, "beacon_power": "fixed", "wind_speed_m_s": 0.0},
         {"visibility_m": 800.0, "beacon_power": "fixed", "wind_speed_m_s": 4.0},
@@ -296,7 +286,7 @@ def test_progress_eta_on_resume_counts_only_this_sessions_runs(monkeypatch):
             "1 with a limit exceeded, ETA   180 s") in line
 
 
-def test_gps_fault_schedules_reach_the_navigator(tmp_path):
+def test_gps_fault_schedules_reach_the_navigator(tmp_path, write_campaign):
     """A campaign's GPS fault keys become the navigator's fault schedule: a jam from a
     distance, and a spoof from t = 0 (no start given) walking up at the given rate."""
     from autoland.nav import make_navigator
@@ -305,7 +295,7 @@ def test_gps_fault_schedules_reach_the_navigator(tmp_path):
     extra = ('[[cell]]\ngps_fault = "jam"\ngps_fault_distance_m = 800.0\n'
              '[[cell]]\ngps_fault = "spoof"\ngps_spoof_rate_m_s = 3.0\n'
              'gps_spoof_direction = "up"\n')
-    path = _write(tmp_path, extra=extra)
+    path = write_campaign(extra=extra)
     path.write_text(path.read_text().replace('navigator = "noisy"', 'navigator = "gps-ins"'))
     c = load_campaign(path)
     jam = parse_gps_fault(c.scenario(0).nav_options["faults"])
@@ -316,4 +306,4 @@ def test_gps_fault_schedules_reach_the_navigator(tmp_path):
     sc = c.scenario(2)
     nav = make_navigator(sc.navigator, np.random.default_rng(0), **sc.nav_options)
     assert nav.fault == spoof
-    assert load_campaign(_write(tmp_path, name="plain")).scenario(0).nav_options == {}
+    assert load_campaign(write_campaign(name="plain")).scenario(0).nav_options == {}

@@ -20,28 +20,19 @@ from autoland.campaign.store import ResultStore, row_schema
 from autoland.cli import main
 from autoland.sim.summary_schema import SUMMARY_FIELDS
 
-CAMPAIGN = """
-name = "{name}"
-runs = {runs}
-seed = 11
-wall_limit_s = 120
-[scenario]
-aircraft = "c172x"
-navigator = "noisy"
-start_distance_m = 700.0
-[dispersions]
-height_offset_m = {{ dist = "normal", sd = 1.0 }}
-{cells}
-"""
 # Run 0 (cell 0) starts below the stall speed and fails before flying; cell 1 lands.
 TWO_CELLS = "[[cell]]\nairspeed_m_s = 10.0\n[[cell]]\nairspeed_m_s = 33.4\n"
 ONE_CELL = "[[cell]]\nairspeed_m_s = 33.4\n"
 
 
-def _write(tmp_path, runs=1, name="integrity", cells=TWO_CELLS) -> Path:
-    path = tmp_path / f"{name}.toml"
-    path.write_text(CAMPAIGN.format(name=name, runs=runs, cells=cells))
-    return path
+@pytest.fixture
+def write_campaign(small_campaign):
+    """``write_campaign(runs, name, cells)``: the shared small campaign with ``cells``."""
+
+    def _write(runs=1, name="integrity", cells=TWO_CELLS) -> Path:
+        return small_campaign(name, runs, seed=11, height_sd_m=1.0, rest=cells + "\n")
+
+    return _write
 
 
 def _raw_runs(out: Path) -> list[int]:
@@ -100,8 +91,9 @@ def _wait_for(predicate, timeout_s: float) -> bool:
 
 
 # -- 1. one schema ----------------------------------------------------------------------------
-def test_every_stored_row_has_every_column_a_failed_run_beside_landed_ones(tmp_path):
-    campaign = load_campaign(_write(tmp_path, runs=2))
+def test_every_stored_row_has_every_column_a_failed_run_beside_landed_ones(tmp_path,
+                                                                           write_campaign):
+    campaign = load_campaign(write_campaign(runs=2))
     out = tmp_path / "out"
     run_campaign(campaign, out, workers=1, batch_size=4)  # one part: the failed run is first
     schema = row_schema(campaign.input_kinds())
@@ -146,8 +138,8 @@ def test_every_summary_key_of_a_real_run_has_a_schema_entry():
     assert not missing, f"summary keys without an entry in summary_schema: {sorted(missing)}"
 
 
-def test_a_row_with_a_key_outside_the_schema_is_refused(tmp_path):
-    campaign = load_campaign(_write(tmp_path, cells=ONE_CELL))
+def test_a_row_with_a_key_outside_the_schema_is_refused(tmp_path, write_campaign):
+    campaign = load_campaign(write_campaign(cells=ONE_CELL))
     store = ResultStore(tmp_path / "out")
     store.open_for(campaign)
     with pytest.raises(ValueError, match="colour"):
@@ -156,8 +148,9 @@ def test_a_row_with_a_key_outside_the_schema_is_refused(tmp_path):
 
 
 # -- 2. a worker dies --------------------------------------------------------------------------
-def test_a_killed_worker_loses_no_run_and_the_results_equal_an_uninterrupted_run(tmp_path):
-    path = _write(tmp_path, runs=4, name="workerkill", cells=ONE_CELL)
+def test_a_killed_worker_loses_no_run_and_the_results_equal_an_uninterrupted_run(tmp_path,
+                                                                                 write_campaign):
+    path = write_campaign(runs=4, name="workerkill", cells=ONE_CELL)
     out = tmp_path / "killed"
     cmd = [sys.executable, "-m", "autoland.cli", "run", str(path), "--workers", "2",
            "--out", str(out), "--batch-size", "1", "--no-report"]
@@ -210,8 +203,8 @@ def test_a_run_whose_worker_always_dies_is_a_recorded_failure(tmp_path, monkeypa
 
 
 # -- 3. the driver dies ------------------------------------------------------------------------
-def test_no_worker_outlives_a_killed_driver(tmp_path):
-    path = _write(tmp_path, runs=6, name="driverkill", cells=ONE_CELL)
+def test_no_worker_outlives_a_killed_driver(tmp_path, write_campaign):
+    path = write_campaign(runs=6, name="driverkill", cells=ONE_CELL)
     cmd = [sys.executable, "-m", "autoland.cli", "run", str(path), "--workers", "2",
            "--out", str(tmp_path / "out"), "--no-report"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -233,8 +226,8 @@ def test_no_worker_outlives_a_killed_driver(tmp_path):
 
 
 # -- 4. one writer -----------------------------------------------------------------------------
-def test_a_second_writer_on_the_same_folder_is_refused(tmp_path, capsys):
-    path = _write(tmp_path, cells=ONE_CELL)
+def test_a_second_writer_on_the_same_folder_is_refused(tmp_path, capsys, write_campaign):
+    path = write_campaign(cells=ONE_CELL)
     out = tmp_path / "out"
     with ResultStore(out).lock():  # the first writer
         code, err = _cli(["run", str(path), "--workers", "1", "--out", str(out), "--no-report"],
@@ -275,10 +268,10 @@ def _damage(kind: str, out: Path) -> Path:
 
 @pytest.mark.parametrize("kind", ["truncated", "random", "stray", "campaign-json"])
 def test_a_damaged_or_stray_file_is_one_line_before_anything_is_flown(tmp_path, kind, capsys,
-                                                                     monkeypatch):
+                                                                     monkeypatch, write_campaign):
     from autoland.campaign import runner
 
-    path = _write(tmp_path, cells=ONE_CELL, runs=2)
+    path = write_campaign(cells=ONE_CELL, runs=2)
     out = tmp_path / "out"
     run_campaign(load_campaign(path).with_runs(1), out, workers=1)
     bad = _damage(kind, out)
@@ -300,22 +293,22 @@ def test_a_damaged_or_stray_file_is_one_line_before_anything_is_flown(tmp_path, 
 
 
 # -- 6. unwritable folders and write errors ----------------------------------------------------
-def test_an_unwritable_out_is_refused_before_flying(tmp_path, capsys, monkeypatch):
+def test_an_unwritable_out_is_refused_before_flying(tmp_path, capsys, monkeypatch, write_campaign):
     from autoland.campaign import runner
 
     flown = []
     monkeypatch.setattr(runner, "fly_run", lambda *a, **k: flown.append(a) or {})
     blocker = tmp_path / "a-file"
     blocker.write_text("")
-    path = _write(tmp_path, cells=ONE_CELL)
+    path = write_campaign(cells=ONE_CELL)
     code, err = _cli(["run", str(path), "--workers", "1", "--out", str(blocker / "out"),
                       "--no-report"], capsys)
     assert code == 2 and len(err) == 1 and str(blocker) in err[0] and not flown
 
 
-def test_a_write_error_mid_campaign_stops_keeps_what_was_stored_and_resumes(tmp_path, capsys,
-                                                                           monkeypatch):
-    path = _write(tmp_path, cells=ONE_CELL, runs=3)
+def test_a_write_error_mid_campaign_stops_keeps_what_was_stored_and_resumes(
+        tmp_path, capsys, monkeypatch, write_campaign):
+    path = write_campaign(cells=ONE_CELL, runs=3)
     out = tmp_path / "out"
     real = pq.write_table
     calls = []
