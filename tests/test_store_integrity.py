@@ -332,3 +332,68 @@ def test_a_write_error_mid_campaign_stops_keeps_what_was_stored_and_resumes(
     code, err = _cli(args, capsys)
     assert code == 0, err
     assert sorted(_raw_runs(out)) == [0, 1, 2]
+
+
+# -- 7. stores written before the fixed schema ---------------------------------------------------
+def _old_layout_store(campaign, out: Path) -> None:
+    """Runs 0 and 1 stored as the writer before the fixed schema stored them: each part's
+    schema inferred from its own rows (``pa.Table.from_pylist``), a run that failed before
+    flying with only a few keys, a landed run without the touchdown-criteria fields, an empty
+    event list typed ``list<null>`` and a numeric input as an integer."""
+    import json as _json
+
+    import pyarrow as pa
+
+    from autoland.campaign.store import PROFILE_X_M
+
+    store = ResultStore(out)
+    store.open_for(campaign)  # campaign.json as that writer wrote it
+    inputs = {f"input_{k}": v for k, v in campaign.inputs(0).items() if k != "cell"}
+    failed = {"run": 0, "cell": 0, **inputs, "success": False, "status": "failed",
+              "reason": "trim failed: too slow", "stages_json": "[]"}
+    landed = {"run": 1, "cell": 0, **inputs, "input_height_offset_m": 1, "success": True,
+              "status": "ok",
+              "reason": "", "aircraft": "c172x", "touchdown_x_m": 312.5, "bounces": 0,
+              "nav_events": [], "stages_json": _json.dumps([{"t_s": 1.0, "phase": "gate"}]),
+              "profile_dy_m": [0.5] * len(PROFILE_X_M), "profile_dz_m": [-0.5] * len(PROFILE_X_M)}
+    for i, row in enumerate((failed, landed)):
+        table = pa.Table.from_pylist([row]).replace_schema_metadata(
+            {"campaign_digest": campaign.digest(), "code_version": "0.old",
+             "profile_x_m": _json.dumps(PROFILE_X_M.tolist())})
+        pq.write_table(table, out / "runs.parquet" / f"part-{i:06d}.parquet")
+
+
+def test_a_resume_over_a_store_written_before_the_fixed_schema_migrates_it(
+        tmp_path, capsys, write_campaign):
+    path = write_campaign(cells=ONE_CELL, runs=3)
+    out = tmp_path / "out"
+    campaign = load_campaign(path)
+    _old_layout_store(campaign, out)
+    old = {r["run"]: r for p in sorted((out / "runs.parquet").glob("part-*.parquet"))
+           for r in pq.read_table(p).to_pylist()}
+    args = ["run", str(path), "--workers", "1", "--out", str(out), "--no-report"]
+    code, err = _cli(args, capsys)
+    assert code == 0, err
+    schema = row_schema(campaign.input_kinds())
+    parts = sorted((out / "runs.parquet").glob("part-*.parquet"))
+    for p in parts:  # every part has every column, each with its type
+        stored = pq.read_schema(p)
+        for f in schema:
+            assert stored.field(f.name).type == f.type, (p.name, f.name)
+    rows = {r["run"]: r for r in ResultStore(out).read().to_pylist()}
+    assert sorted(rows) == [0, 1, 2] and sorted(_raw_runs(out)) == [0, 1, 2]
+    # Every stored value kept (the integer input as its float); what the old writer did not
+    # store is null, not a made-up default; the run flown now is complete.
+    for run in (0, 1):
+        for key, value in old[run].items():
+            assert rows[run][key] == value, (run, key)
+        assert rows[run]["within_performance"] is None and rows[run]["landed"] is None
+    assert isinstance(rows[1]["input_height_offset_m"], float)  # the float column's kind
+    assert rows[0]["touchdown_x_m"] is None and rows[1]["touchdown_x_m"] == 312.5
+    assert all(rows[2][f.name] is not None for f in schema)
+    # A second resume finds nothing to migrate and flies nothing.
+    before = {p.name: p.stat().st_mtime_ns for p in parts}
+    code, err = _cli(args, capsys)
+    assert code == 0, err
+    assert {p.name: p.stat().st_mtime_ns
+            for p in (out / "runs.parquet").glob("part-*.parquet")} == before

@@ -139,6 +139,9 @@ def run_cmd(
         raise click.UsageError(str(exc)) from None
     if sys.stderr.isatty():
         click.echo("", err=True)
+    if store.migrated:
+        click.echo(f"  {len(store.migrated)} part(s) written before the fixed run schema "
+                   "rewritten with every column (what they did not store is null)")
     table = store.read(columns=["run", "success", "status", "within_performance",
                                 "limit_exceeded"])
     n = table.num_rows

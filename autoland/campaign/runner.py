@@ -231,6 +231,7 @@ def run_campaign(
     with store.lock():
         done = store.check()
         store.open_for(campaign)
+        store.migrate()  # parts written before the fixed schema get every column
         try:
             _fly_all(campaign, store, done, workers, scheduler, batch_size, batch_seconds,
                      progress, series_hz)

@@ -8,6 +8,14 @@ at any moment leaves whole parts only; resuming is ``plan − done`` where done 
 ``run`` values present. ``DIR/campaign.json`` records the campaign, its digest and the code
 version; a directory holding another campaign is refused rather than mixed.
 
+A store written before the fixed schema (each part's schema inferred from its own rows, so
+parts lack columns or type them otherwise) is migrated when a campaign resumes over it
+(:meth:`ResultStore.migrate`): each such part is rewritten, atomically, with every column of
+the schema, a column it lacks as nulls (not the defaults a run that did not measure a field
+gets, since nobody knows what those runs measured) and its values cast to their column's kind;
+columns the schema does not know are kept after the schema's. :meth:`ResultStore.read`
+conforms such parts the same way in memory, so a report reads an unmigrated store too.
+
 One writer at a time: the writer holds an exclusive ``flock`` on ``DIR/.lock`` (the kernel
 drops it when the process dies, so a killed run leaves no stale lock). Before anything is
 flown or reported, :meth:`ResultStore.check` reads ``campaign.json`` and every part, so a
@@ -69,12 +77,15 @@ class ResultStore:
         ``root/runs.parquet``, the folder of part files.
     columns : dict of str to str or None
         Column -> kind of the rows this store writes (set by :meth:`open_for`).
+    migrated : list of Path
+        Parts :meth:`migrate` rewrote to the fixed schema.
     """
 
     def __init__(self, root: str | Path):
         self.root = Path(root)
         self.parts = self.root / "runs.parquet"
         self.columns: dict[str, str] | None = None
+        self.migrated: list[Path] = []
 
     # -- one writer -------------------------------------------------------------------------
     @contextlib.contextmanager
@@ -288,6 +299,67 @@ class ResultStore:
             raise _oserror(path, exc) from None
         return path
 
+    def migrate(self) -> list[Path]:
+        """Rewrite every part written before the fixed schema with every column of it.
+
+        A part needs it when it lacks a column of :attr:`columns` or types one otherwise.
+        Its rows, run indices and metadata are kept; a missing column is null in its rows
+        (call it holding :meth:`lock`, after :meth:`open_for`).
+
+        Returns
+        -------
+        list of Path
+            The parts rewritten (also in :attr:`migrated`).
+
+        Raises
+        ------
+        StoreError
+            Naming the part, when a value cannot be of its column's kind or the part cannot
+            be written.
+        """
+        if self.columns is None:
+            raise RuntimeError("ResultStore.migrate before open_for")
+        import pyarrow.parquet as pq
+
+        schema = row_schema_from_columns(self.columns)
+        done = []
+        for path in self._part_paths():
+            if _fits(pq.read_schema(path), schema):
+                continue
+            table = _conformed(pq.read_table(path), self.columns, path)
+            tmp = path.with_name(path.name + _TMP_SUFFIX)
+            try:
+                pq.write_table(table, tmp)
+                os.replace(tmp, path)
+            except OSError as exc:
+                with contextlib.suppress(OSError):
+                    tmp.unlink()
+                raise _oserror(path, exc) from None
+            done.append(path)
+        self.migrated.extend(done)
+        return done
+
+    def _part_paths(self) -> list[Path]:
+        return sorted(p for p in self.parts.glob("part-*.parquet") if _PART_NAME.fullmatch(p.name))
+
+    def _read_columns(self, parts: list[Path]) -> dict[str, str]:
+        """Column -> kind to read the parts with: :attr:`columns` once :meth:`open_for` set
+        them; otherwise the schema's fields, and each ``input_<key>`` a string where any part
+        stores it as one, else a float (what the writer makes of a campaign's inputs)."""
+        if self.columns is not None:
+            return self.columns
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        inputs: dict[str, str] = {}
+        for part in parts:
+            for f in pq.read_schema(part):
+                if f.name.startswith("input_"):
+                    kind = "str" if pa.types.is_string(f.type) else "float"
+                    if inputs.get(f.name[6:]) != "str":
+                        inputs[f.name[6:]] = kind
+        return stored_columns(inputs)
+
     def write_series(self, run: int, series: dict[str, np.ndarray]) -> Path:
         """Store one run's decimated time series as ``series/run-NNNNNN.parquet`` (atomic).
 
@@ -342,24 +414,68 @@ class ResultStore:
 
         if columns is not None and "run" not in columns:
             columns = ["run", *columns]  # the key orders and de-duplicates the rows
-        parts = sorted(p for p in self.parts.glob("part-*.parquet") if _PART_NAME.fullmatch(p.name))
+        parts = self._part_paths()
         if not parts:
             return pa.table({"run": pa.array([], pa.int64())})
+        kinds = self._read_columns(parts)
+        if columns is not None:
+            kinds = {c: kinds[c] for c in columns if c in kinds}
         tables = []
         for part in parts:
-            # A column a part does not have (a store written before a field existed) is left
-            # out of that part and comes back as nulls when the parts are concatenated.
-            cols = columns
-            if columns is not None:
-                names = set(pq.read_schema(part).names)
-                cols = [c for c in columns if c in names]
-            tables.append(pq.read_table(part, columns=cols))
+            names = set(pq.read_schema(part).names)
+            cols = None if columns is None else [c for c in columns if c in names]
+            table = pq.read_table(part, columns=cols)
+            if not _fits(table.schema, row_schema_from_columns(kinds)):
+                # A part written before the fixed schema: conformed here as migrate() would.
+                table = _conformed(table, kinds, part)
+            tables.append(table)
+        # Columns outside the schema (kept by a migration) come back as nulls where a part
+        # lacks them.
         table = pa.concat_tables(tables, promote_options="default")
         order = np.argsort(np.asarray(table.column("run")), kind="stable")
         table = table.take(pa.array(order))
         runs = np.asarray(table.column("run"))
         keep = np.concatenate([[True], runs[1:] != runs[:-1]]) if len(runs) else np.zeros(0, bool)
         return table.filter(pa.array(keep))
+
+
+def _fits(stored, schema) -> bool:
+    """Whether a part's schema has every column of ``schema`` with its type."""
+    names = set(stored.names)
+    return all(f.name in names and stored.field(f.name).type == f.type for f in schema)
+
+
+def _conformed(table, columns: dict[str, str], path: Path):
+    """``table`` (a part written before the fixed schema) with every column of ``columns`` in
+    order, typed by its kind: a missing column as nulls, a present one cast value by value
+    (:func:`coerce`; nulls stay null), then the columns ``columns`` does not know, unchanged;
+    the metadata kept."""
+    import pyarrow as pa
+
+    arrays, fields = [], []
+    n = table.num_rows
+    for name, kind in columns.items():
+        typ = arrow_type(kind)
+        if name not in table.column_names:
+            arrays.append(pa.nulls(n, typ))
+        elif table.schema.field(name).type == typ:
+            arrays.append(table.column(name))
+        else:
+            try:
+                values = [None if v is None else coerce(kind, v)
+                          for v in table.column(name).to_pylist()]
+                arrays.append(pa.array(values, typ))
+            except (TypeError, ValueError, pa.ArrowException) as exc:
+                raise StoreError(
+                    f"{path}: column {name} cannot be read as {kind} ({exc}); it was not "
+                    "written by autoland's result store"
+                ) from None
+        fields.append(pa.field(name, typ))
+    for name in table.column_names:
+        if name not in columns:
+            arrays.append(table.column(name))
+            fields.append(table.schema.field(name))
+    return pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata=table.schema.metadata))
 
 
 def stored_columns(input_kinds: dict[str, str]) -> dict[str, str]:
