@@ -5,8 +5,10 @@ recorder's columns) so that rendering stays at a few frames; one flies a short r
 through the CLI. Panels are small (160 px wide) except where the native panel is the point.
 """
 
+import errno
 import json
 import math
+import os
 import subprocess
 import sys
 
@@ -360,6 +362,72 @@ def test_an_empty_file_from_the_writer_is_an_error(run_result, tmp_path, monkeyp
         with ApproachVideo(run_result, SCENARIO, panel_width_px=PANEL_PX, visible=False) as v:
             v.write(tmp_path / "approach.avi", 5.0)
     assert list(tmp_path.iterdir()) == []
+
+
+class _FullDiskWriter(_SilentWriter):
+    """An OpenCV VideoWriter whose file system fills after two frames: the third ``write``
+    raises ENOSPC (what a writer that reported its errors would do)."""
+
+    frames = 0
+
+    def __init__(self, name, *args, **kwargs):
+        self.name = name
+        open(name, "wb").close()
+
+    def write(self, image):
+        if _FullDiskWriter.frames == 2:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        _FullDiskWriter.frames += 1
+        with open(self.name, "ab") as f:
+            f.write(image.tobytes()[:1000])
+
+
+def test_a_full_disk_while_writing_keeps_the_run_and_exits_2_with_one_line(tmp_path, run_cli,
+                                                                         monkeypatch):
+    import autoland.sim.loop
+    from autoland.sim.summary_schema import complete_summary
+
+    flown = synthetic_run()
+    flown = RunResult(summary=complete_summary({**flown.summary, "aircraft": "autoland-uav"}),
+                      series=flown.series, detections=flown.detections)
+    monkeypatch.setattr(autoland.sim.loop, "run", lambda *a, **k: flown)
+    monkeypatch.setattr(ApproachVideo, "_open_renderer", lambda self: (None, "no EGL here"))
+    monkeypatch.setattr(cv2, "VideoWriter", _FullDiskWriter)
+    monkeypatch.setattr(_FullDiskWriter, "frames", 0)
+    out = tmp_path / "run"
+    code, stdout, err = run_cli(["fly", "--out", str(out), "--no-plot", "--video",
+                                 str(out / "approach.mp4"), "--video-fps", "10"])
+    errors = [line for line in err.splitlines() if not line.startswith("warning:")]
+    assert code == 2 and len(errors) == 1, err
+    assert "No space left on device" in errors[0] and "after 2 of 7 frames" in errors[0]
+    assert "Traceback" not in stdout + err and "video:" not in stdout  # no success line
+    # The run's own results stay; the partial video does not.
+    assert json.loads((out / "summary.json").read_text())["success"] is True
+    assert not list(out.glob("*.mp4")) and not list(out.glob(".*part*"))
+
+
+def test_a_disk_that_fills_while_writing_is_found_after_the_frame_not_only_at_the_end(
+        run_result, tmp_path, monkeypatch):
+    # OpenCV's own writer does not raise when the disk is full: the free space is checked
+    # after every frame, so a disk that fills at the third frame stops the video there.
+    import autoland.sim.video as vmod
+
+    real = os.statvfs
+    calls = []
+
+    def filling(folder):
+        st = real(folder)
+        calls.append(folder)
+        if len(calls) < 3:
+            return st
+        return os.statvfs_result((st.f_bsize, st.f_frsize, st.f_blocks, 0, 0, st.f_files,
+                                  st.f_ffree, st.f_favail, st.f_flag, st.f_namemax))
+
+    monkeypatch.setattr(vmod.os, "statvfs", filling)
+    with pytest.raises(VideoError, match="after 2 of 7 frames: No space left on device"):
+        with ApproachVideo(run_result, SCENARIO, panel_width_px=PANEL_PX, visible=False) as v:
+            v.write(tmp_path / "approach.mp4", 10.0)
+    assert len(calls) == 3 and list(tmp_path.iterdir()) == []
 
 
 def test_a_run_without_series_reports_no_video(tmp_path, capsys):

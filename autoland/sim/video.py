@@ -41,7 +41,9 @@ one still frame (by default at the decision gate) for reports.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import errno
 import math
 import os
 from collections.abc import Callable
@@ -139,6 +141,21 @@ def _publish(tmp: Path, path: Path) -> int:
         tmp.unlink(missing_ok=True)
         raise VideoError(f"{path}: cannot write: {exc.strerror or exc}") from None
     return size
+
+
+# Free space below which a video being written is stopped as a full disk [bytes]. OpenCV's
+# writers do not report a failed write, so the disk is watched frame by frame: FFmpeg's muxer
+# flushes 32 KiB buffers and an encoded frame is tens of kB, so with less than this left the
+# next frames would be lost without a sign.
+MIN_FREE_BYTES = 1 << 20
+
+
+def _check_room(folder: Path) -> None:
+    """Raise ``OSError(ENOSPC)`` when ``folder``'s file system has less than
+    :data:`MIN_FREE_BYTES` left for this user."""
+    st = os.statvfs(folder)
+    if st.f_bavail * st.f_frsize < MIN_FREE_BYTES:
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
 
 def check_fps(fps: float) -> float:
@@ -746,6 +763,16 @@ class ApproachVideo:
             Called as ``progress(1)`` after each frame.
         still_t_s : float or None
             Time of the still [s] (default :meth:`default_still_time`).
+
+        Returns
+        -------
+        VideoInfo
+
+        Raises
+        ------
+        VideoError
+            When the file cannot be written: no writer, nothing written, or a write error
+            or full disk while writing (checked after every frame); no file is left.
         """
         import cv2
 
@@ -780,16 +807,26 @@ class ApproachVideo:
             writer = cv2.VideoWriter(str(tmp), fourcc, fps, (w, h))
         if not writer.isOpened():
             raise VideoError(f"{path}: OpenCV could not open a {VIDEO_CODECS[suffix]} writer")
+        written = 0
         try:
             for t in times:
                 writer.write(self.render_frame(float(t)).image)
+                _check_room(tmp.parent)
+                written += 1
                 if progress is not None:
                     progress(1)
-        except BaseException:
             writer.release()
+        except OSError as exc:  # a full disk, or the folder gone, while writing
+            with contextlib.suppress(Exception):
+                writer.release()
+            tmp.unlink(missing_ok=True)
+            raise VideoError(f"{path}: write failed after {written} of {len(times)} frames: "
+                             f"{exc.strerror or exc}; nothing was kept") from None
+        except BaseException:
+            with contextlib.suppress(Exception):
+                writer.release()
             tmp.unlink(missing_ok=True)
             raise
-        writer.release()
         size = _publish(tmp, path)
         return VideoInfo(path, len(times), fps, w, h, self.has_visible, size)
 
