@@ -394,7 +394,7 @@ def pair_normals(r, cos_t, sin_t, idx):
 def shot_read_adc(shot, z, read, fw64, fw, inv_g, offset, adc_max, out):
     """Exact Poisson shot charge + read noise, then the ADC (flat arrays).
 
-    e = float32(min(shot, full well) + float32(σ_read · z)), as the NumPy path computed it.
+    e = float32(min(shot, full well) + float32(σ_read · z)), as the NumPy reference computes it.
     """
     for p in range(shot.shape[0]):
         s = min(float(shot[p]), fw64)

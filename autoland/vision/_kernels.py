@@ -27,9 +27,9 @@ def threshold_full(win, ref, diff, level, model, k_sigma, max_n, mask):
     """Flat indices of pixels above the threshold map of a full-frame background.
 
     The threshold of a pixel with background level l (the grey opening, DN) is
-    l + k σ(l), σ(l) = √max(a (l − offset) + b, b), in float32 as the NumPy map was; with
-    ``diff`` the data are win − ref + l. ``model`` is (offset, a, b, β, s); ``mask`` a uint8
-    scratch of the frame's size.
+    l + k σ(l), σ(l) = √max(a (l − offset) + b, b), in float32 as in the NumPy reference
+    map; with ``diff`` the data are win − ref + l. ``model`` is (offset, a, b, β, s);
+    ``mask`` a uint8 scratch of the frame's size.
     """
     n = win.shape[0]
     off = model[0]
@@ -195,9 +195,9 @@ def analyse_blobs(flat, h, w, bg, sat_dn, sharpness_half, neighbour_half, max_ar
     tracking windows (of hw pixels each) with per-window tables of level, background [DN] and
     noise [e⁻], the noise model (offset, a, b, β, s) and the gain g [e⁻/DN]. Full frames
     compute the background of a pixel of level l as l + β σ_DN and its noise as σ_DN s g,
-    σ_DN = √max(a (l − offset) + b, b), in float32 as the NumPy maps were. (The arithmetic is
-    written out where it is used: numba's inlining of a helper that returns a tuple of array
-    elements costs some 60 ns a pixel here.)
+    σ_DN = √max(a (l − offset) + b, b), in float32 as in the NumPy reference maps. (The
+    arithmetic is written out where it is used: numba's inlining of a helper that returns a
+    tuple of array elements costs some 60 ns a pixel here.)
 
     Returns three arrays with a row per candidate (in the detector's order: sharp local
     maxima by decreasing value after suppressing weaker maxima within 2 px, then one per
