@@ -277,7 +277,6 @@ class ResultStore:
         if self.columns is None:
             raise RuntimeError("ResultStore.write before open_for")
         import pyarrow as pa
-        import pyarrow.parquet as pq
 
         schema = row_schema_from_columns(self.columns)
         table = pa.Table.from_pylist([conform(r, self.columns) for r in rows], schema=schema)
@@ -289,14 +288,7 @@ class ResultStore:
             }
         )
         path = self.parts / f"part-{self._next_part_index():06d}.parquet"
-        tmp = path.with_name(path.name + _TMP_SUFFIX)
-        try:
-            pq.write_table(table, tmp)
-            os.replace(tmp, path)
-        except OSError as exc:
-            with contextlib.suppress(OSError):
-                tmp.unlink()
-            raise _oserror(path, exc) from None
+        _write_atomic(table, path)
         return path
 
     def migrate(self) -> list[Path]:
@@ -326,15 +318,7 @@ class ResultStore:
         for path in self._part_paths():
             if _fits(pq.read_schema(path), schema):
                 continue
-            table = _conformed(pq.read_table(path), self.columns, path)
-            tmp = path.with_name(path.name + _TMP_SUFFIX)
-            try:
-                pq.write_table(table, tmp)
-                os.replace(tmp, path)
-            except OSError as exc:
-                with contextlib.suppress(OSError):
-                    tmp.unlink()
-                raise _oserror(path, exc) from None
+            _write_atomic(_conformed(pq.read_table(path), self.columns, path), path)
             done.append(path)
         self.migrated.extend(done)
         return done
@@ -381,19 +365,14 @@ class ResultStore:
             When it cannot be written.
         """
         import pyarrow as pa
-        import pyarrow.parquet as pq
 
         folder = self.root / "series"
         path = folder / f"run-{run:06d}.parquet"
-        tmp = path.with_name(path.name + _TMP_SUFFIX)
         try:
             folder.mkdir(parents=True, exist_ok=True)
-            pq.write_table(pa.table({k: np.asarray(v) for k, v in series.items()}), tmp)
-            os.replace(tmp, path)
         except OSError as exc:
-            with contextlib.suppress(OSError):
-                tmp.unlink()
             raise _oserror(path, exc) from None
+        _write_atomic(pa.table({k: np.asarray(v) for k, v in series.items()}), path)
         return path
 
     def read(self, columns: list[str] | None = None):
@@ -437,6 +416,27 @@ class ResultStore:
         runs = np.asarray(table.column("run"))
         keep = np.concatenate([[True], runs[1:] != runs[:-1]]) if len(runs) else np.zeros(0, bool)
         return table.filter(pa.array(keep))
+
+
+def _write_atomic(table, path: Path) -> None:
+    """Write ``table`` to ``path`` through a temporary name, so that a kill leaves the old
+    file or the new one, never a part of either.
+
+    Raises
+    ------
+    StoreError
+        When it cannot be written (the temporary file removed).
+    """
+    import pyarrow.parquet as pq
+
+    tmp = path.with_name(path.name + _TMP_SUFFIX)
+    try:
+        pq.write_table(table, tmp)
+        os.replace(tmp, path)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise _oserror(path, exc) from None
 
 
 def _fits(stored, schema) -> bool:
