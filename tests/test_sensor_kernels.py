@@ -1,9 +1,9 @@
 """The compiled kernels of the photomatrix (``autoland.sensor._kernels``) and of the detector
 (``autoland.vision._kernels``) against NumPy references.
 
-The kernels replaced NumPy code with the same arithmetic; these tests hold them to it (to
-rounding where the order of a sum may differ), and check that the random numbers still come
-from the caller's generator with the statistics the noise model needs.
+The kernels do the arithmetic of plain NumPy references in compiled loops; these tests hold
+them to it (to rounding where the order of a sum may differ), and check that the random
+numbers come from the caller's generator with the statistics the noise model needs.
 """
 
 import os
