@@ -20,28 +20,19 @@ from autoland.campaign.store import ResultStore, row_schema
 from autoland.cli import main
 from autoland.sim.summary_schema import SUMMARY_FIELDS
 
-CAMPAIGN = """
-name = "{name}"
-runs = {runs}
-seed = 11
-wall_limit_s = 120
-[scenario]
-aircraft = "c172x"
-navigator = "noisy"
-start_distance_m = 700.0
-[dispersions]
-height_offset_m = {{ dist = "normal", sd = 1.0 }}
-{cells}
-"""
 # Run 0 (cell 0) starts below the stall speed and fails before flying; cell 1 lands.
 TWO_CELLS = "[[cell]]\nairspeed_m_s = 10.0\n[[cell]]\nairspeed_m_s = 33.4\n"
 ONE_CELL = "[[cell]]\nairspeed_m_s = 33.4\n"
 
 
-def _write(tmp_path, runs=1, name="integrity", cells=TWO_CELLS) -> Path:
-    path = tmp_path / f"{name}.toml"
-    path.write_text(CAMPAIGN.format(name=name, runs=runs, cells=cells))
-    return path
+@pytest.fixture
+def write_campaign(small_campaign):
+    """``write_campaign(runs, name, cells)``: the shared small campaign with ``cells``."""
+
+    def _write(runs=1, name="integrity", cells=TWO_CELLS) -> Path:
+        return small_campaign(name, runs, seed=11, height_sd_m=1.0, rest=cells + "\n")
+
+    return _write
 
 
 def _raw_runs(out: Path) -> list[int]:
@@ -100,8 +91,9 @@ def _wait_for(predicate, timeout_s: float) -> bool:
 
 
 # -- 1. one schema ----------------------------------------------------------------------------
-def test_every_stored_row_has_every_column_a_failed_run_beside_landed_ones(tmp_path):
-    campaign = load_campaign(_write(tmp_path, runs=2))
+def test_every_stored_row_has_every_column_a_failed_run_beside_landed_ones(tmp_path,
+                                                                           write_campaign):
+    campaign = load_campaign(write_campaign(runs=2))
     out = tmp_path / "out"
     run_campaign(campaign, out, workers=1, batch_size=4)  # one part: the failed run is first
     schema = row_schema(campaign.input_kinds())
@@ -148,8 +140,8 @@ def test_every_summary_key_of_a_real_run_has_a_schema_entry():
     assert not missing, f"summary keys without an entry in summary_schema: {sorted(missing)}"
 
 
-def test_a_row_with_a_key_outside_the_schema_is_refused(tmp_path):
-    campaign = load_campaign(_write(tmp_path, cells=ONE_CELL))
+def test_a_row_with_a_key_outside_the_schema_is_refused(tmp_path, write_campaign):
+    campaign = load_campaign(write_campaign(cells=ONE_CELL))
     store = ResultStore(tmp_path / "out")
     store.open_for(campaign)
     with pytest.raises(ValueError, match="colour"):
@@ -158,8 +150,9 @@ def test_a_row_with_a_key_outside_the_schema_is_refused(tmp_path):
 
 
 # -- 2. a worker dies --------------------------------------------------------------------------
-def test_a_killed_worker_loses_no_run_and_the_results_equal_an_uninterrupted_run(tmp_path):
-    path = _write(tmp_path, runs=4, name="workerkill", cells=ONE_CELL)
+def test_a_killed_worker_loses_no_run_and_the_results_equal_an_uninterrupted_run(tmp_path,
+                                                                                 write_campaign):
+    path = write_campaign(runs=4, name="workerkill", cells=ONE_CELL)
     out = tmp_path / "killed"
     cmd = [sys.executable, "-m", "autoland.cli", "run", str(path), "--workers", "2",
            "--out", str(out), "--batch-size", "1", "--no-report"]
@@ -212,8 +205,8 @@ def test_a_run_whose_worker_always_dies_is_a_recorded_failure(tmp_path, monkeypa
 
 
 # -- 3. the driver dies ------------------------------------------------------------------------
-def test_no_worker_outlives_a_killed_driver(tmp_path):
-    path = _write(tmp_path, runs=6, name="driverkill", cells=ONE_CELL)
+def test_no_worker_outlives_a_killed_driver(tmp_path, write_campaign):
+    path = write_campaign(runs=6, name="driverkill", cells=ONE_CELL)
     cmd = [sys.executable, "-m", "autoland.cli", "run", str(path), "--workers", "2",
            "--out", str(tmp_path / "out"), "--no-report"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -235,8 +228,8 @@ def test_no_worker_outlives_a_killed_driver(tmp_path):
 
 
 # -- 4. one writer -----------------------------------------------------------------------------
-def test_a_second_writer_on_the_same_folder_is_refused(tmp_path, capsys):
-    path = _write(tmp_path, cells=ONE_CELL)
+def test_a_second_writer_on_the_same_folder_is_refused(tmp_path, capsys, write_campaign):
+    path = write_campaign(cells=ONE_CELL)
     out = tmp_path / "out"
     with ResultStore(out).lock():  # the first writer
         code, err = _cli(["run", str(path), "--workers", "1", "--out", str(out), "--no-report"],
@@ -277,10 +270,10 @@ def _damage(kind: str, out: Path) -> Path:
 
 @pytest.mark.parametrize("kind", ["truncated", "random", "stray", "campaign-json"])
 def test_a_damaged_or_stray_file_is_one_line_before_anything_is_flown(tmp_path, kind, capsys,
-                                                                     monkeypatch):
+                                                                     monkeypatch, write_campaign):
     from autoland.campaign import runner
 
-    path = _write(tmp_path, cells=ONE_CELL, runs=2)
+    path = write_campaign(cells=ONE_CELL, runs=2)
     out = tmp_path / "out"
     run_campaign(load_campaign(path).with_runs(1), out, workers=1)
     bad = _damage(kind, out)
@@ -302,22 +295,22 @@ def test_a_damaged_or_stray_file_is_one_line_before_anything_is_flown(tmp_path, 
 
 
 # -- 6. unwritable folders and write errors ----------------------------------------------------
-def test_an_unwritable_out_is_refused_before_flying(tmp_path, capsys, monkeypatch):
+def test_an_unwritable_out_is_refused_before_flying(tmp_path, capsys, monkeypatch, write_campaign):
     from autoland.campaign import runner
 
     flown = []
     monkeypatch.setattr(runner, "fly_run", lambda *a, **k: flown.append(a) or {})
     blocker = tmp_path / "a-file"
     blocker.write_text("")
-    path = _write(tmp_path, cells=ONE_CELL)
+    path = write_campaign(cells=ONE_CELL)
     code, err = _cli(["run", str(path), "--workers", "1", "--out", str(blocker / "out"),
                       "--no-report"], capsys)
     assert code == 2 and len(err) == 1 and str(blocker) in err[0] and not flown
 
 
-def test_a_write_error_mid_campaign_stops_keeps_what_was_stored_and_resumes(tmp_path, capsys,
-                                                                           monkeypatch):
-    path = _write(tmp_path, cells=ONE_CELL, runs=3)
+def test_a_write_error_mid_campaign_stops_keeps_what_was_stored_and_resumes(
+        tmp_path, capsys, monkeypatch, write_campaign):
+    path = write_campaign(cells=ONE_CELL, runs=3)
     out = tmp_path / "out"
     real = pq.write_table
     calls = []
@@ -341,3 +334,68 @@ def test_a_write_error_mid_campaign_stops_keeps_what_was_stored_and_resumes(tmp_
     code, err = _cli(args, capsys)
     assert code == 0, err
     assert sorted(_raw_runs(out)) == [0, 1, 2]
+
+
+# -- 7. stores written before the fixed schema ---------------------------------------------------
+def _old_layout_store(campaign, out: Path) -> None:
+    """Runs 0 and 1 stored as the writer before the fixed schema stored them: each part's
+    schema inferred from its own rows (``pa.Table.from_pylist``), a run that failed before
+    flying with only a few keys, a landed run without the touchdown-criteria fields, an empty
+    event list typed ``list<null>`` and a numeric input as an integer."""
+    import json as _json
+
+    import pyarrow as pa
+
+    from autoland.campaign.store import PROFILE_X_M
+
+    store = ResultStore(out)
+    store.open_for(campaign)  # campaign.json as that writer wrote it
+    inputs = {f"input_{k}": v for k, v in campaign.inputs(0).items() if k != "cell"}
+    failed = {"run": 0, "cell": 0, **inputs, "success": False, "status": "failed",
+              "reason": "trim failed: too slow", "stages_json": "[]"}
+    landed = {"run": 1, "cell": 0, **inputs, "input_height_offset_m": 1, "success": True,
+              "status": "ok",
+              "reason": "", "aircraft": "c172x", "touchdown_x_m": 312.5, "bounces": 0,
+              "nav_events": [], "stages_json": _json.dumps([{"t_s": 1.0, "phase": "gate"}]),
+              "profile_dy_m": [0.5] * len(PROFILE_X_M), "profile_dz_m": [-0.5] * len(PROFILE_X_M)}
+    for i, row in enumerate((failed, landed)):
+        table = pa.Table.from_pylist([row]).replace_schema_metadata(
+            {"campaign_digest": campaign.digest(), "code_version": "0.old",
+             "profile_x_m": _json.dumps(PROFILE_X_M.tolist())})
+        pq.write_table(table, out / "runs.parquet" / f"part-{i:06d}.parquet")
+
+
+def test_a_resume_over_a_store_written_before_the_fixed_schema_migrates_it(
+        tmp_path, capsys, write_campaign):
+    path = write_campaign(cells=ONE_CELL, runs=3)
+    out = tmp_path / "out"
+    campaign = load_campaign(path)
+    _old_layout_store(campaign, out)
+    old = {r["run"]: r for p in sorted((out / "runs.parquet").glob("part-*.parquet"))
+           for r in pq.read_table(p).to_pylist()}
+    args = ["run", str(path), "--workers", "1", "--out", str(out), "--no-report"]
+    code, err = _cli(args, capsys)
+    assert code == 0, err
+    schema = row_schema(campaign.input_kinds())
+    parts = sorted((out / "runs.parquet").glob("part-*.parquet"))
+    for p in parts:  # every part has every column, each with its type
+        stored = pq.read_schema(p)
+        for f in schema:
+            assert stored.field(f.name).type == f.type, (p.name, f.name)
+    rows = {r["run"]: r for r in ResultStore(out).read().to_pylist()}
+    assert sorted(rows) == [0, 1, 2] and sorted(_raw_runs(out)) == [0, 1, 2]
+    # Every stored value kept (the integer input as its float); what the old writer did not
+    # store is null, not a made-up default; the run flown now is complete.
+    for run in (0, 1):
+        for key, value in old[run].items():
+            assert rows[run][key] == value, (run, key)
+        assert rows[run]["within_performance"] is None and rows[run]["landed"] is None
+    assert isinstance(rows[1]["input_height_offset_m"], float)  # the float column's kind
+    assert rows[0]["touchdown_x_m"] is None and rows[1]["touchdown_x_m"] == 312.5
+    assert all(rows[2][f.name] is not None for f in schema)
+    # A second resume finds nothing to migrate and flies nothing.
+    before = {p.name: p.stat().st_mtime_ns for p in parts}
+    code, err = _cli(args, capsys)
+    assert code == 0, err
+    assert {p.name: p.stat().st_mtime_ns
+            for p in (out / "runs.parquet").glob("part-*.parquet")} == before

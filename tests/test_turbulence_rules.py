@@ -324,8 +324,7 @@ def test_surface_layer_w_follows_mil_low_altitude_structure():
 # Modules whose public API is being restructured by other work in progress (pending: their
 # docstrings are checked once that lands). Private modules (a leading underscore) and click
 # commands (documented by their --help) are not checked.
-_DOC_PENDING = ("autoland.nav", "autoland.control", "autoland.campaign", "autoland.report",
-                "autoland.flight.profile")
+_DOC_PENDING = ("autoland.nav", "autoland.control")
 
 
 def _package_callables():
@@ -350,7 +349,8 @@ def _package_callables():
             if isinstance(obj, click.Command):
                 continue
             if inspect.isclass(obj):
-                yield f"{name}.{attr}", obj
+                if not getattr(obj, "_is_protocol", False):  # a Protocol is never constructed
+                    yield f"{name}.{attr}", obj
                 for meth, value in vars(obj).items():
                     if not meth.startswith("_") and (
                             inspect.isfunction(value)
@@ -368,5 +368,8 @@ def test_every_public_callable_of_the_package_documents_every_argument():
     for q in ("autoland.frames.project_points", "autoland.layout.evaluate.evaluate",
               "autoland.pose.solver.solve", "autoland.sensor.camera.Camera.project",
               "autoland.sim.video.render_video", "autoland.turbulence.dryden.DrydenTurbulence",
-              "autoland.sim.loop.run", "autoland.sim.result.RunResult.write"):
+              "autoland.sim.loop.run", "autoland.sim.result.RunResult.write",
+              "autoland.campaign.runner.run_campaign", "autoland.campaign.store.ResultStore",
+              "autoland.report.write_report", "autoland.report.stats.wilson_interval",
+              "autoland.flight.profile.load_profile", "autoland.vision.frame.CameraFrame"):
         assert q in checked, q

@@ -62,6 +62,23 @@ def fly_run(
 
     With ``series_hz`` the row carries the time series decimated to about that rate under
     ``"_series"``; the driver stores it in its own file, not in the results table.
+
+    Parameters
+    ----------
+    campaign_path : str
+        The campaign file (each worker loads and caches it).
+    runs_per_cell : int
+        Runs per cell, as the driver planned them.
+    run : int
+        Run index.
+    series_hz : float, optional
+        Rate of the time series to return with the row [Hz]; None returns none.
+
+    Returns
+    -------
+    dict
+        The run's row: its inputs (``input_<key>``) and its summary; a run that raised has
+        ``success`` false and the exception as its ``reason``.
     """
     from autoland.sim.loop import run as simulate
 
@@ -96,19 +113,36 @@ def fly_run(
 
 @dataclass
 class CampaignProgress:
+    """A campaign's counts so far, as :func:`run_campaign` passes them to its ``progress``.
+
+    Parameters
+    ----------
+    total : int
+        Planned runs.
+    done : int
+        Runs stored, this session's and earlier ones.
+    failures : int
+        Runs of this session that did not land (come to a full stop).
+    started_s : float
+        ``time.perf_counter()`` when this session started [s].
+    resumed_from : int
+        Runs already stored when this process started (not counted in the rate).
+    outside_performance : int
+        Runs of this session not within every performance criterion (landed or not).
+    limit_exceeded : int
+        Runs of this session with at least one limit criterion exceeded.
+    """
+
     total: int
     done: int
     failures: int
-    """Runs of this session that did not land (come to a full stop)."""
     started_s: float
     resumed_from: int = 0
-    """Runs already stored when this process started (not counted in the rate)."""
     outside_performance: int = 0
-    """Runs of this session not within every performance criterion (landed or not)."""
     limit_exceeded: int = 0
-    """Runs of this session with at least one limit criterion exceeded."""
 
     def line(self) -> str:
+        """One line: a bar, the counts and the time left at this session's rate."""
         elapsed = time.perf_counter() - self.started_s
         rate = (self.done - self.resumed_from) / elapsed if elapsed > 0 else 0.0
         eta = (self.total - self.done) / rate if rate > 0 else float("inf")
@@ -124,7 +158,21 @@ class CampaignProgress:
 
 def failed_row(campaign: Campaign, run: int, reason: str) -> dict[str, Any]:
     """The row of a run that could not be flown (its inputs, ``status`` failed and
-    ``reason``); the store fills every other column with its default."""
+    ``reason``); the store fills every other column with its default.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        The campaign.
+    run : int
+        Run index.
+    reason : str
+        Why it was not flown.
+
+    Returns
+    -------
+    dict
+    """
     inputs = campaign.inputs(run)
     row: dict[str, Any] = {"run": run, "cell": inputs.pop("cell")}
     row.update({f"input_{k}": v for k, v in sorted(inputs.items())})
@@ -148,6 +196,30 @@ def run_campaign(
 ) -> ResultStore:
     """Run every planned run not yet in ``out_dir``; resumable and idempotent.
 
+    Parameters
+    ----------
+    campaign : Campaign
+        The campaign.
+    out_dir : str or Path
+        Results folder (created; a folder holding this campaign's runs is resumed).
+    workers : int, optional
+        Local worker processes (all cores by default); ignored with ``scheduler``.
+    scheduler : str, optional
+        ``local`` for a Dask LocalCluster, or a Dask scheduler's address.
+    batch_size : int
+        Rows per Parquet part.
+    batch_seconds : float
+        A part is written at least this often while runs come in [s].
+    progress : callable, optional
+        Called with a :class:`CampaignProgress` after each run.
+    series_hz : float, optional
+        Also store each run's time series at about this rate [Hz] in ``DIR/series/``.
+
+    Returns
+    -------
+    ResultStore
+        The store, holding every planned run.
+
     Raises
     ------
     StoreError
@@ -159,6 +231,7 @@ def run_campaign(
     with store.lock():
         done = store.check()
         store.open_for(campaign)
+        store.migrate()  # parts written before the fixed schema get every column
         try:
             _fly_all(campaign, store, done, workers, scheduler, batch_size, batch_seconds,
                      progress, series_hz)
@@ -366,20 +439,3 @@ def _run_dask(
         client.close()
         if cluster is not None:
             cluster.close()
-
-
-_LOG_EVERY_S = 60.0  # a log file of a long study gets a line at least this often
-_last_log_line_s = -math.inf
-
-
-def default_progress(state: CampaignProgress) -> None:
-    """A live line on a terminal; in a log, a line every 10 % of the runs or every minute."""
-    global _last_log_line_s
-    if sys.stderr.isatty():
-        print("\r" + state.line(), end="", file=sys.stderr, flush=True)
-        return
-    now = time.perf_counter()
-    if (state.done == state.total or state.done % max(state.total // 10, 1) == 0
-            or now - _last_log_line_s >= _LOG_EVERY_S):
-        _last_log_line_s = now
-        print(state.line(), file=sys.stderr, flush=True)

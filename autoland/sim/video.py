@@ -42,7 +42,9 @@ one still frame (by default at the decision gate) for reports.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import errno
 import math
 import os
 from collections.abc import Callable
@@ -141,6 +143,21 @@ def _publish(tmp: Path, path: Path) -> int:
         tmp.unlink(missing_ok=True)
         raise VideoError(f"{path}: cannot write: {exc.strerror or exc}") from None
     return size
+
+
+# Free space below which a video being written is stopped as a full disk [bytes]. OpenCV's
+# writers do not report a failed write, so the disk is watched frame by frame: FFmpeg's muxer
+# flushes 32 KiB buffers and an encoded frame is tens of kB, so with less than this left the
+# next frames would be lost without a sign.
+MIN_FREE_BYTES = 1 << 20
+
+
+def _check_room(folder: Path) -> None:
+    """Raise ``OSError(ENOSPC)`` when ``folder``'s file system has less than
+    :data:`MIN_FREE_BYTES` left for this user."""
+    st = os.statvfs(folder)
+    if st.f_bavail * st.f_frsize < MIN_FREE_BYTES:
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
 
 def check_fps(fps: float) -> float:
@@ -744,6 +761,16 @@ class ApproachVideo:
             Called as ``progress(1)`` after each frame.
         still_t_s : float or None
             Time of the still [s] (default :meth:`default_still_time`).
+
+        Returns
+        -------
+        VideoInfo
+
+        Raises
+        ------
+        VideoError
+            When the file cannot be written: no writer, nothing written, or a write error
+            or full disk while writing (checked after every frame); no file is left.
         """
         import cv2
 
@@ -778,16 +805,26 @@ class ApproachVideo:
             writer = cv2.VideoWriter(str(tmp), fourcc, fps, (w, h))
         if not writer.isOpened():
             raise VideoError(f"{path}: OpenCV could not open a {VIDEO_CODECS[suffix]} writer")
+        written = 0
         try:
             for t in times:
                 writer.write(self.render_frame(float(t)).image)
+                _check_room(tmp.parent)
+                written += 1
                 if progress is not None:
                     progress(1)
-        except BaseException:
             writer.release()
+        except OSError as exc:  # a full disk, or the folder gone, while writing
+            with contextlib.suppress(Exception):
+                writer.release()
+            tmp.unlink(missing_ok=True)
+            raise VideoError(f"{path}: write failed after {written} of {len(times)} frames: "
+                             f"{exc.strerror or exc}; nothing was kept") from None
+        except BaseException:
+            with contextlib.suppress(Exception):
+                writer.release()
             tmp.unlink(missing_ok=True)
             raise
-        writer.release()
         size = _publish(tmp, path)
         return VideoInfo(path, len(times), fps, w, h, self.has_visible, size)
 
@@ -841,65 +878,6 @@ def video_frame_count(result, fps: float) -> int:
     return len(frame_times(result.series, fps))
 
 
-def render_video_cli(result, scenario, path: str | os.PathLike, fps: float,
-                     quiet: bool = False) -> VideoInfo | None:
-    """``autoland fly --video``: render with a progress bar on stderr (a terminal's, unless
-    ``quiet``); report one line on stdout.
-
-    A run without a time series (it failed before flying) is reported on stderr and returns
-    None. A video that cannot be written is a :class:`click.UsageError` (exit status 2), so
-    a failed write never reads as success.
-
-    Parameters
-    ----------
-    result : RunResult
-        The run.
-    scenario : Scenario
-        The run's scenario.
-    path : str or os.PathLike
-        Output file (``.mp4``, ``.avi`` or ``.png``).
-    fps : float
-        Frame rate [frames/s].
-    quiet : bool
-        No progress bar.
-
-    Raises
-    ------
-    click.UsageError
-        The video could not be written.
-    """
-    import sys
-
-    import click
-
-    def warn(text: str) -> None:
-        click.echo(text, err=True)
-
-    if not result.series or len(result.series.get("t_s", ())) == 0:
-        warn(f"warning: no video: the run has no time series ({result.summary.get('reason')})")
-        return None
-    still = Path(path).suffix.lower() in STILL_SUFFIXES
-    n = 1 if still else video_frame_count(result, fps)
-    try:
-        with ApproachVideo(result, scenario) as video:
-            if not video.has_visible:
-                warn(f"warning: video without the visible panel (pyrender/EGL unavailable: "
-                     f"{video.visible_error}); writing the SWIR panel alone")
-            if quiet or still or not sys.stderr.isatty():  # a bar is noise in a log file
-                info = video.write(path, fps)
-            else:
-                with click.progressbar(length=n, label=f"  rendering {path}", file=sys.stderr,
-                                       show_eta=True, show_pos=True) as bar:
-                    info = video.write(path, fps, progress=bar.update)
-    except VideoError as exc:
-        raise click.UsageError(f"no video: {exc}") from None
-    size = info.size_bytes / 1e6
-    what = "still" if still else f"{info.n_frames} frames at {info.fps:g} fps"
-    click.echo(f"  video: {info.path} ({what}, {info.width_px}x{info.height_px}, {size:.1f} MB"
-               f"{'' if info.visible_panel else ', SWIR panel only'})")
-    return info
-
-
 __all__ = [
     "ApproachVideo",
     "FrameOverlay",
@@ -913,6 +891,6 @@ __all__ = [
     "swir_display",
     "overlay_at",
     "render_video",
-    "render_video_cli",
+    "video_frame_count",
     "video_rng",
 ]
