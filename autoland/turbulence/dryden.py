@@ -29,7 +29,9 @@ from collections.abc import Callable
 import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg.lapack import dgees as _dgees
 from scipy.linalg.lapack import dpotrf as _dpotrf
+from scipy.linalg.lapack import dtrsyl as _dtrsyl
 from scipy.signal import lfilter
 
 from autoland.turbulence import spectra
@@ -259,8 +261,22 @@ def _make_kernel(n: int, structure: tuple[list[int], list[tuple[int, ...]], list
     return _KERNELS[key]
 
 
+_GEES_LWORK: dict[int, int] = {}  #: optimal dgees workspace per matrix order
+
+
+def _no_sort(wr: float, wi: float | None = None) -> None:
+    """Eigenvalue selector for an unsorted real Schur form (dgees' callback)."""
+    return None
+
+
 def _lyapunov(a: FloatArray, bbt: FloatArray) -> FloatArray:
     """Stationary covariance P [-] of ẋ = Ax + Bn: A P + P Aᵀ + BBᵀ = 0, symmetrised.
+
+    Bartels–Stewart with the LAPACK calls of :func:`scipy.linalg.solve_continuous_lyapunov`
+    made directly (real Schur form by dgees, the triangular Sylvester equation by dtrsyl,
+    the same products in the same order), so P is bit for bit the library's (tested), without
+    its ~150 µs of argument checking a call: :meth:`DrydenTurbulence.set_height` solves three
+    or four of these whenever L changes.
 
     Parameters
     ----------
@@ -272,9 +288,23 @@ def _lyapunov(a: FloatArray, bbt: FloatArray) -> FloatArray:
     Returns
     -------
     array (n, n)
-        P [-] (once per parameter set, so the library solver's cost does not matter).
+        P [-].
     """
-    p = scipy.linalg.solve_continuous_lyapunov(a, -bbt)
+    q = -bbt
+    n = a.shape[0]
+    lwork = _GEES_LWORK.get(n)
+    if lwork is None:
+        lwork = _GEES_LWORK[n] = int(_dgees(_no_sort, a, lwork=-1)[-2][0].real)
+    r, _, _, _, u, _, info = _dgees(_no_sort, a, lwork=lwork)
+    if info != 0:
+        raise ValueError(f"real Schur form of the turbulence filter not found (dgees info {info})")
+    f = u.conj().T.dot(q.dot(u))
+    y, scale, info = _dtrsyl(r, r, f, tranb="T")
+    if info < 0:
+        raise ValueError(f"stationary covariance of the turbulence filter not found "
+                         f"(dtrsyl info {info})")
+    y *= scale
+    p = u.dot(y).dot(u.conj().T)
     return 0.5 * (p + p.T)
 
 
@@ -375,7 +405,13 @@ class DrydenTurbulence:
         self._rule = rule
 
     def _build(self) -> None:
-        """Assemble the joint state space (A, B, C), the stationary covariance and its factor."""
+        """Assemble the joint state space (A, B, C), the stationary covariance and its factor.
+
+        Everything that depends on L is computed here; the index bookkeeping that depends only
+        on the specification and the span (state groups, kernel structure, masks) is made on
+        the first call and kept (:meth:`_layout_for`), and C, which alone depends on σ, is
+        made by :meth:`_set_outputs`.
+        """
         spec, b = self._spec, self._span
         scale = np.array([1.0, 2.0, 2.0]) if spec == "MIL-HDBK-1797" else np.ones(3)
         l_u, l_v, l_w = self._length * scale
@@ -399,42 +435,31 @@ class DrydenTurbulence:
         sizes = [len(ch[1]) for ch in channels]
         n_lin = sum(sizes)
         n = n_lin + (_N_RATE if b is not None else 0)
-        n_out = 6 if b is not None else 3
         a = np.zeros((n, n))
         bm = np.zeros((n, 4))
-        c = np.zeros((n_out, n))
         groups: list[list[int]] = []
         start = 0
-        for k, (ak, bk, ck) in enumerate(channels):
+        for k, (ak, bk, _) in enumerate(channels):
             idx = list(range(start, start + sizes[k]))
             a[np.ix_(idx, idx)] = ak
             bm[idx, k] = bk
-            c[k, idx] = self._sigma[k] * ck
             groups.append(idx)
             start += sizes[k]
+        channel_src = [list(g) for g in groups]
         if b is not None:
-            s_q, s_r = RATE_SIGNS[spec]
             i_r, i_q, i_p = n_lin, n_lin + 1, n_lin + 2
-            for i_state, k_src, tau, sign, row in ((i_r, 1, 3.0 * b / math.pi, s_r, 5),
-                                                    (i_q, 2, 4.0 * b / math.pi, s_q, 4)):
+            for i_state, k_src, tau in ((i_r, 1, 3.0 * b / math.pi), (i_q, 2, 4.0 * b / math.pi)):
                 src = groups[k_src]
-                c_unit = channels[k_src][2]
-                a[i_state, src] = c_unit / tau
+                a[i_state, src] = channels[k_src][2] / tau
                 a[i_state, i_state] = -1.0 / tau
-                sig = self._sigma[k_src]
-                c[row, src] = sign * sig * c_unit / tau
-                c[row, i_state] = -sign * sig / tau
                 groups[k_src] = src + [i_state]
             tau_p = 4.0 * b / math.pi
             a[i_p, i_p] = -1.0 / tau_p
             bm[i_p, 3] = 1.0 / tau_p
-            k_p = (self._sigma[2] * math.sqrt(0.8 * math.pi / l_w)
-                   * (math.pi * l_w / (4.0 * b)) ** (1.0 / 6.0))
-            c[3, i_p] = k_p
             groups.append([i_p])
+        layout = self._layout_for(n, n_lin, groups)
         p = np.zeros((n, n))
-        for grp in groups:
-            ix = np.ix_(grp, grp)
+        for grp, ix in zip(groups, layout["ix"], strict=True):
             bg = bm[grp]
             p[ix] = _lyapunov(a[ix], bg @ bg.T)
         # Balance: scale every state to unit stationary variance (keeps A lower triangular and
@@ -442,35 +467,79 @@ class DrydenTurbulence:
         d = np.sqrt(np.diag(p))
         a = a * d[None, :] / d[:, None]
         bm = bm / d[:, None]
-        c = c * d[None, :]
         p = p / np.outer(d, d)
         chol_p = np.zeros((n, n))
-        for grp in groups:
-            ix = np.ix_(grp, grp)
+        for ix in layout["ix"]:
             chol_p[ix] = np.linalg.cholesky(p[ix])
-        self._a, self._b, self._c, self._p, self._chol_p = a, bm, c, p, chol_p
-        self._groups = groups
-        self._n_state = n
-        self._n_cols = n_lin + _N_RATE
-        owner = {i: grp for grp in groups for i in grp}
-        self._structure = (list(range(n)),
-                           [tuple(j for j in owner[i] if j < i) for i in range(n)],
-                           [tuple(j for j in owner[i] if j <= i) for i in range(n)])
-        self._mask = np.zeros((n, n), dtype=bool)
-        for grp in groups:
-            self._mask[np.ix_(grp, grp)] = True
-        self._mask &= np.tri(n, dtype=bool)
-        self._off_mask = ~self._mask
-        self._out_terms = [(tuple(j for j in range(n) if c[o, j] != 0.0),
-                            [float(c[o, j]) for j in range(n) if c[o, j] != 0.0])
-                           for o in range(n_out)]
-        self._kernel, self._coef_index = _make_kernel(n, self._structure,
-                                                      [idx for idx, _ in self._out_terms])
-        self._out_coef = [v for _, coef in self._out_terms for v in coef]
+        self._a, self._b, self._p, self._chol_p = a, bm, p, chol_p
+        self._balance = d
+        self._channel_c = [ch[2] for ch in channels]
+        self._channel_src = channel_src
+        self._set_outputs()
         self._powers = _matrix_powers(a)
         self._norm_a = float(np.max(np.sum(np.abs(a), axis=0)))
         self._cache: dict[float, _Discretisation] = {}
         self._disc: _Discretisation | None = None
+
+    def _layout_for(self, n: int, n_lin: int, groups: list[list[int]]) -> dict:
+        """Index bookkeeping of the state groups, made once per instance (it depends on the
+        specification and the span only, never on σ or L)."""
+        key = (n, tuple(tuple(g) for g in groups))
+        layout = getattr(self, "_layout", None)
+        if layout is not None and layout["key"] == key:
+            return layout
+        owner = {i: grp for grp in groups for i in grp}
+        mask = np.zeros((n, n), dtype=bool)
+        for grp in groups:
+            mask[np.ix_(grp, grp)] = True
+        mask &= np.tri(n, dtype=bool)
+        self._groups = groups
+        self._n_state = n
+        self._n_cols = n_lin + _N_RATE
+        self._structure = (list(range(n)),
+                           [tuple(j for j in owner[i] if j < i) for i in range(n)],
+                           [tuple(j for j in owner[i] if j <= i) for i in range(n)])
+        self._mask = mask
+        self._off_mask = ~mask
+        self._layout = {"key": key, "ix": [np.ix_(grp, grp) for grp in groups], "kernels": {}}
+        return self._layout
+
+    def _set_outputs(self) -> None:
+        """C from σ, the channels' unit output rows and the balancing; the step kernel for it.
+
+        The only part of the model that σ changes, so a change of σ alone costs this and no
+        rebuild (the states, their covariance and every discretisation stay valid).
+        """
+        spec, b, n = self._spec, self._span, self._n_state
+        n_out = 6 if b is not None else 3
+        c = np.zeros((n_out, n))
+        for k in range(3):
+            c[k, self._channel_src[k]] = self._sigma[k] * self._channel_c[k]
+        if b is not None:
+            s_q, s_r = RATE_SIGNS[spec]
+            n_lin = self._n_cols - _N_RATE
+            i_r, i_q, i_p = n_lin, n_lin + 1, n_lin + 2
+            for i_state, k_src, tau, sign, row in ((i_r, 1, 3.0 * b / math.pi, s_r, 5),
+                                                    (i_q, 2, 4.0 * b / math.pi, s_q, 4)):
+                src = self._channel_src[k_src]
+                sig = self._sigma[k_src]
+                c[row, src] = sign * sig * self._channel_c[k_src] / tau
+                c[row, i_state] = -sign * sig / tau
+            l_w = self._effective_length[2]
+            k_p = (self._sigma[2] * math.sqrt(0.8 * math.pi / l_w)
+                   * (math.pi * l_w / (4.0 * b)) ** (1.0 / 6.0))
+            c[3, i_p] = k_p
+        c = c * self._balance[None, :]
+        self._c = c
+        rows = c.tolist()
+        self._out_terms = [(tuple(j for j, v in enumerate(row) if v != 0.0),
+                            [v for v in row if v != 0.0]) for row in rows]
+        pattern = tuple(idx for idx, _ in self._out_terms)
+        kernels = self._layout["kernels"]
+        if pattern not in kernels:
+            kernels[pattern] = _make_kernel(n, self._structure, list(pattern))
+        self._kernel, self._coef_index = kernels[pattern]
+        self._out_coef = [v for _, coef in self._out_terms for v in coef]
 
     # ------------------------------------------------------------------ properties
     @property
@@ -542,7 +611,8 @@ class DrydenTurbulence:
         The state is whitened with the old stationary covariance and re-coloured with the new
         one (x ← chol(P_new) chol(P_old)⁻¹ x): a stationary state stays stationary, the gust
         moves continuously when σ and L change slowly, and the noise stream is unchanged. If
-        only σ changes the state is untouched and the outputs simply scale.
+        only σ changes the state and the discretisations are kept and the outputs simply
+        scale; if neither changes, nothing happens.
 
         Parameters
         ----------
@@ -555,15 +625,14 @@ class DrydenTurbulence:
                                                                allow_zero=True)
         length = self._length if length_m is None else _triple(length_m, "length_m", "m",
                                                                 allow_zero=False)
-        same_length = np.array_equal(length, self._length)
-        old_chol = self._chol_p
-        self._sigma, self._length = sigma, length
-        if same_length:
-            keep = self._chol_p, self._p, self._cache, self._disc
-            self._build()
-            self._chol_p, self._p, self._cache, self._disc = keep
+        if np.array_equal(length, self._length):
+            # The states, their covariance and every discretisation depend on L only.
+            if not np.array_equal(sigma, self._sigma):
+                self._sigma = sigma
+                self._set_outputs()
             return
-        white = scipy.linalg.solve_triangular(old_chol, np.asarray(self._x), lower=True)
+        white = scipy.linalg.solve_triangular(self._chol_p, np.asarray(self._x), lower=True)
+        self._sigma, self._length = sigma, length
         self._build()
         self._x = (self._chol_p @ white).tolist()
 
@@ -572,8 +641,11 @@ class DrydenTurbulence:
 
         Applies the height rule (the MIL rules with the W20 and severity given to
         :meth:`from_mil`) through :meth:`set_parameters`, so the process continues without a
-        jump in its state. It costs a rebuild (~0.4 ms): call it when the height has changed
-        appreciably (say by 5 %, or at 1–10 Hz), not at every 120 Hz step.
+        jump in its state. Where the rule gives the same σ and L (above the low-altitude band,
+        or at a clamped height) nothing is recomputed; a change of σ alone recomputes C only;
+        a change of L recomputes the filters, their covariance and the discretisation
+        (~0.5–1 ms): call it when the height has changed appreciably (say by 5 %, or at
+        1–10 Hz), not at every 120 Hz step.
 
         Parameters
         ----------
