@@ -324,7 +324,7 @@ def test_surface_layer_w_follows_mil_low_altitude_structure():
 # Modules whose public API is being restructured by other work in progress (pending: their
 # docstrings are checked once that lands). Private modules (a leading underscore) and click
 # commands (documented by their --help) are not checked.
-_DOC_PENDING = ("autoland.nav", "autoland.control", "autoland.campaign", "autoland.report",
+_DOC_PENDING = ("autoland.control", "autoland.campaign", "autoland.report",
                 "autoland.flight.profile", "autoland.sim.loop")
 
 
@@ -367,5 +367,6 @@ def test_every_public_callable_of_the_package_documents_every_argument():
     # The walk reaches every layer (a broken walk would check nothing).
     for q in ("autoland.frames.project_points", "autoland.layout.evaluate.evaluate",
               "autoland.pose.solver.solve", "autoland.sensor.camera.Camera.project",
+              "autoland.nav.ekf.ErrorStateEkf.predict", "autoland.nav.sensors.Imu.read_values",
               "autoland.sim.video.render_video", "autoland.turbulence.dryden.DrydenTurbulence"):
         assert q in checked, q

@@ -85,12 +85,30 @@ class Navigator(ABC):
 
     @abstractmethod
     def update(self, truth: State) -> NavEstimate:
-        """Return the estimate at ``truth.t_s`` using only what this navigator may see."""
+        """Return the estimate at ``truth.t_s`` using only what this navigator may see.
+
+        Parameters
+        ----------
+        truth : State
+            The true state at this tick (SI, runway frame); a navigator reads only what its
+            sensors would measure of it.
+
+        Returns
+        -------
+        NavEstimate
+        """
 
     def feed_inertial(self, t_s: float, values: list[float]) -> None:  # noqa: B027
-        """The inertial truth at the end of one FDM step: body rates [rad/s] ×3 and specific
-        force [m/s²] ×3, body FRD. The next :meth:`update` propagates through these samples
-        (an IMU at the FDM rate). Navigators without an IMU ignore it."""
+        """The inertial truth at the end of one FDM step; the next :meth:`update` propagates
+        through these samples (an IMU at the FDM rate). Navigators without an IMU ignore it.
+
+        Parameters
+        ----------
+        t_s : float
+            Time at the end of the step [s].
+        values : list of float
+            Body rates [rad/s] ×3 and specific force [m/s²] ×3, body FRD.
+        """
 
 
 def _estimate(truth: State, position, velocity, ypr, height, airspeed, integrity) -> NavEstimate:
@@ -129,7 +147,25 @@ class TruthNavigator(Navigator):
 @dataclass(frozen=True)
 class NoiseFigures:
     """1-σ errors of the noisy-truth navigator (white noise plus a first-order Gauss–Markov
-    bias with the given correlation time), typical of a GNSS/INS with a radio altimeter."""
+    bias with the given correlation time), typical of a GNSS/INS with a radio altimeter.
+
+    Parameters
+    ----------
+    position_m : tuple of 3 float
+        White position noise per runway axis (X, Y, Z) [m].
+    position_bias_m : tuple of 3 float
+        Stationary σ of the Gauss–Markov position bias per axis [m].
+    bias_time_s : float
+        Correlation time of the position bias [s].
+    velocity_m_s : float
+        White velocity noise per axis [m/s].
+    attitude_rad : float
+        White noise on yaw, pitch and roll [rad].
+    height_agl_m : float
+        White noise of the height above ground [m].
+    airspeed_m_s : float
+        White airspeed noise [m/s].
+    """
 
     position_m: tuple[float, float, float] = (0.3, 0.5, 0.3)
     position_bias_m: tuple[float, float, float] = (0.5, 0.5, 0.5)

@@ -37,13 +37,33 @@ _I3 = np.eye(3)
 
 
 def skew(v: FloatArray) -> FloatArray:
-    """Cross-product matrix [v×] (v × u = [v×] u)."""
+    """Cross-product matrix [v×] (v × u = [v×] u).
+
+    Parameters
+    ----------
+    v : array (3,)
+        The vector [any unit].
+
+    Returns
+    -------
+    ndarray (3, 3)
+    """
     x, y, z = v
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
 def exp_so3(phi: FloatArray) -> FloatArray:
-    """Rotation matrix Exp(φ) of a rotation vector φ [rad] (Rodrigues)."""
+    """Rotation matrix Exp(φ) of a rotation vector φ [rad] (Rodrigues).
+
+    Parameters
+    ----------
+    phi : array (3,)
+        Rotation vector φ [rad].
+
+    Returns
+    -------
+    ndarray (3, 3)
+    """
     x, y, z = phi
     a2 = x * x + y * y + z * z
     if a2 < 1e-16:
@@ -74,7 +94,18 @@ def _exp_floats(x: float, y: float, z: float) -> tuple[float, ...]:
 
 
 def log_so3(c: FloatArray) -> FloatArray:
-    """Rotation vector φ [rad] of a rotation matrix (inverse of :func:`exp_so3`, |φ| < π)."""
+    """Rotation vector φ [rad] of a rotation matrix (inverse of :func:`exp_so3`, |φ| < π).
+
+    Parameters
+    ----------
+    c : array (3, 3)
+        Rotation matrix.
+
+    Returns
+    -------
+    ndarray (3,)
+        φ [rad].
+    """
     cos_a = min(max(0.5 * (c[0, 0] + c[1, 1] + c[2, 2] - 1.0), -1.0), 1.0)
     a = math.acos(cos_a)
     w = np.array([c[2, 1] - c[1, 2], c[0, 2] - c[2, 0], c[1, 0] - c[0, 1]])
@@ -88,6 +119,16 @@ def ypr_from_c_rb(c_rb: FloatArray) -> FloatArray:
 
     NED' ← body is N C_rb with rows (C_rb row X, row Z, −row Y), so yaw = atan2(c_Z0, c_X0),
     pitch = asin(c_Y0), roll = atan2(−c_Y1, −c_Y2) in C_rb's (row, column) entries.
+
+    Parameters
+    ----------
+    c_rb : array (3, 3)
+        Attitude, runway ← body FRD.
+
+    Returns
+    -------
+    ndarray (3,)
+        Yaw, pitch, roll [rad].
     """
     (c00, _, _), (c10, c11, c12), (c20, _, _) = c_rb.tolist()
     return np.array([math.atan2(c20, c00), math.asin(min(max(c10, -1.0), 1.0)),
@@ -95,7 +136,17 @@ def ypr_from_c_rb(c_rb: FloatArray) -> FloatArray:
 
 
 def c_rb_from_ypr(ypr_rad: FloatArray) -> FloatArray:
-    """C_rb (runway ← body FRD) of yaw, pitch, roll [rad]."""
+    """C_rb (runway ← body FRD) of yaw, pitch, roll.
+
+    Parameters
+    ----------
+    ypr_rad : array (3,)
+        Yaw (relative to the runway), pitch, roll [rad].
+
+    Returns
+    -------
+    ndarray (3, 3)
+    """
     y, p, r = ypr_rad
     cy, sy, cp, sp, cr, sr = (math.cos(y), math.sin(y), math.cos(p), math.sin(p),
                               math.cos(r), math.sin(r))
@@ -113,6 +164,16 @@ def ypr_jacobian(ypr_rad: FloatArray) -> FloatArray:
     A rotation ω (in runway-aligned NED axes) applied on the left of the body-to-NED DCM
     changes the Z-Y-X Euler angles by ψ = tanθ (cosψ ω₁ + sinψ ω₂) + ω₃,
     θ = −sinψ ω₁ + cosψ ω₂, φ = (cosψ ω₁ + sinψ ω₂)/cosθ; ω = N δθ with N = NED ← runway.
+
+    Parameters
+    ----------
+    ypr_rad : array (3,)
+        Yaw, pitch, roll to linearise at [rad].
+
+    Returns
+    -------
+    ndarray (3, 3)
+        [-] (rad per rad).
     """
     y, p = float(ypr_rad[0]), float(ypr_rad[1])
     cy, sy = math.cos(y), math.sin(y)
@@ -124,7 +185,25 @@ def ypr_jacobian(ypr_rad: FloatArray) -> FloatArray:
 
 
 class Innovation(NamedTuple):
-    """An update prepared by :meth:`ErrorStateEkf.innovation` (SI units)."""
+    """An update prepared by :meth:`ErrorStateEkf.innovation` (SI units).
+
+    Parameters
+    ----------
+    y : ndarray (m,)
+        Innovation z − h(x̂) [SI].
+    h : ndarray (m, n)
+        Jacobian with respect to the error state.
+    r : ndarray (m, m)
+        Measurement covariance [SI²].
+    ph : ndarray (m, n)
+        H P.
+    s : ndarray (m, m)
+        Innovation covariance H P Hᵀ + R [SI²].
+    x : ndarray (m, n + 1)
+        S⁻¹ [H P | y].
+    nis : float
+        Normalised innovation squared yᵀ S⁻¹ y [-] (inf if S is not positive definite).
+    """
 
     y: FloatArray
     h: FloatArray
@@ -311,7 +390,13 @@ class ErrorStateEkf:
                 self._b_gps)
 
     def restore(self, snap: tuple) -> None:
-        """Put back a nominal state taken by :meth:`snapshot`."""
+        """Put back a nominal state taken by :meth:`snapshot`.
+
+        Parameters
+        ----------
+        snap : tuple
+            What :meth:`snapshot` returned.
+        """
         (self._p, self._v, self._c, self._ba, self._bg, self.b_baro, self.b_mag,
          self._b_gps) = snap
 
@@ -327,7 +412,13 @@ class ErrorStateEkf:
         return np.array([g[0] - h[0], g[1] - h[1], g[2] - h[2]])
 
     def normal_load_factor(self, g0: float = G0) -> float:
-        """−(f_z − b_az) / g0 from the last accelerometer reading [-]."""
+        """−(f_z − b_az) / g0 from the last accelerometer reading [-].
+
+        Parameters
+        ----------
+        g0 : float
+            Standard gravity the load factor is referred to [m/s²].
+        """
         return -(self._last_accel[2] - self._ba[2]) / g0
 
     @property
@@ -524,6 +615,11 @@ class ErrorStateEkf:
         filterpy's :meth:`ExtendedKalmanFilter.update`; with ``use_filterpy=True`` that method
         is called instead (the tests check that both agree; it costs more, mostly in
         ``scipy.linalg.inv`` and its bookkeeping).
+
+        Parameters
+        ----------
+        inn : Innovation
+            The prepared update.
         """
         kf = self.kf
         if self.use_filterpy:
@@ -609,7 +705,13 @@ class ErrorStateEkf:
         return True, nis, s
 
     def inject(self, dx: FloatArray) -> None:
-        """Fold an error-state correction into the nominal state."""
+        """Fold an error-state correction into the nominal state.
+
+        Parameters
+        ----------
+        dx : ndarray (n,)
+            Error-state correction δx (layout of the index constants) [SI].
+        """
         d = dx.tolist()
         p, v = self._p, self._v
         self._p = [p[0] + d[0], p[1] + d[1], p[2] + d[2]]

@@ -63,7 +63,13 @@ class FaultStart:
                 raise ValueError(f"start.{k}: expected a finite number, got {v!r}")
 
     def reached(self, truth: State) -> bool:
-        """Whether any trigger is reached at this truth state."""
+        """Whether any trigger is reached at this truth state.
+
+        Parameters
+        ----------
+        truth : State
+            The true state (time, height above ground, position) [SI].
+        """
         if self.time_s is not None and truth.t_s >= self.time_s:
             return True
         if self.height_m is not None and truth.height_agl_m <= self.height_m:
@@ -205,7 +211,13 @@ class GpsFaultMonitor:
         self._dir = None if fault is None else np.asarray(fault.direction, dtype=float)
 
     def active(self, truth: State) -> bool:
-        """Whether the fault acts at this truth state (starts it when a trigger is reached)."""
+        """Whether the fault acts at this truth state (starts it when a trigger is reached).
+
+        Parameters
+        ----------
+        truth : State
+            The true state at this GPS epoch [SI].
+        """
         f = self.fault
         if f is None or self.ended:
             return False
@@ -223,7 +235,13 @@ class GpsFaultMonitor:
         return self.fault is not None and self.fault.kind == "jam"
 
     def offsets(self, t_s: float) -> tuple[FloatArray, FloatArray | None]:
-        """Spoofed (position offset [m], velocity offset [m/s] or None) at ``t_s``."""
+        """Spoofed (position offset [m], velocity offset [m/s] or None) at ``t_s``.
+
+        Parameters
+        ----------
+        t_s : float
+            Time of the GPS epoch [s].
+        """
         f = self.fault
         walked = f.rate_m_s * max(t_s - self.started_s, 0.0)
         pos = walked * self._dir

@@ -98,9 +98,14 @@ class VisionFusion:
         ----------
         kf : ErrorStateEkf
             The filter to update.
-        t_s, body_position_m, body_ypr_rad, covariance_6x6
-            The fix: time of validity [s], body position [m], yaw/pitch/roll [rad] and their
-            covariance [m², m·rad, rad²] (as
+        t_s : float
+            Time of validity of the fix [s].
+        body_position_m : array (3,)
+            Body reference point (CG), runway frame [m].
+        body_ypr_rad : array (3,)
+            Yaw, pitch, roll relative to the runway [rad].
+        covariance_6x6 : array (6, 6)
+            Covariance of (X, Y, Z, yaw, pitch, roll) [m², m·rad, rad²] (as
             :meth:`~autoland.nav.estimator.EkfNavigator.add_vision_fix` takes them).
         """
         try:

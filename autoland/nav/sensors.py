@@ -206,7 +206,17 @@ IMU_GRADES = {"tactical": TACTICAL, "mems": MEMS}
 
 
 def imu_spec(grade: str | ImuSpec) -> ImuSpec:
-    """An :class:`ImuSpec` by grade name (``tactical``, ``mems``) or itself."""
+    """An :class:`ImuSpec` by grade name (``tactical``, ``mems``) or itself.
+
+    Parameters
+    ----------
+    grade : str or ImuSpec
+        ``tactical``, ``mems`` or the figures themselves.
+
+    Returns
+    -------
+    ImuSpec
+    """
     if isinstance(grade, ImuSpec):
         return grade
     try:
@@ -287,7 +297,13 @@ class Imu:
         return np.array(self._turn_on) + np.array(self._gm)
 
     def reset(self, truth: State) -> None:
-        """Remember the truth at the start of the first interval."""
+        """Remember the truth at the start of the first interval.
+
+        Parameters
+        ----------
+        truth : State
+            The true state at the reading (SI, runway frame).
+        """
         self._last = truth.body_rates_rad_s.tolist() + truth.specific_force_m_s2.tolist()
 
     def _coefficients(self, dt_s: float) -> None:
@@ -320,14 +336,36 @@ class Imu:
     def read_values(self, start: list[float], end: list[float], dt_s: float) -> list[float]:
         """Readings over an interval from the six truth values (body rates [rad/s] ×3,
         specific force [m/s²] ×3) at its start and end, as a list; the end values become the
-        start of the next :meth:`read`. The loop's path when it feeds every FDM step."""
+        start of the next :meth:`read`. The loop's path when it feeds every FDM step.
+
+        Parameters
+        ----------
+        start, end : list of float
+            Body rates [rad/s] ×3 and specific force [m/s²] ×3 at the interval's start and
+            end, body FRD.
+        dt_s : float
+            Length of the interval [s] (> 0).
+
+        Returns
+        -------
+        list of float
+            Gyro [rad/s] ×3 and accelerometer [m/s²] ×3 readings.
+        """
         self._last = end
         return self._read([u + b * (w - u) for u, w, b in zip(start, end, self._w_end,
                                                               strict=True)], dt_s)
 
     def read(self, truth: State, dt_s: float) -> list[float]:
         """Readings averaged over the interval (t − dt, t] ending at ``truth.t_s``, as a list
-        (gyro [rad/s] ×3, accelerometer [m/s²] ×3): the loop's fast path of :meth:`sample`."""
+        (gyro [rad/s] ×3, accelerometer [m/s²] ×3): the loop's fast path of :meth:`sample`.
+
+        Parameters
+        ----------
+        truth : State
+            The true state at the end of the interval.
+        dt_s : float
+            Length of the interval [s] (> 0).
+        """
         m1 = truth.body_rates_rad_s.tolist() + truth.specific_force_m_s2.tolist()
         m0 = m1 if self._last is None else self._last
         self._last = m1
@@ -415,7 +453,15 @@ class BiasedScalarSensor:
         return self.turn_on + float(self.gm.value)
 
     def reading(self, truth: State, value: float) -> float:
-        """``value`` [SI] read at ``truth.t_s``, the drift advanced since the last reading."""
+        """``value`` [SI] read at ``truth.t_s``, the drift advanced since the last reading.
+
+        Parameters
+        ----------
+        truth : State
+            The true state at the reading (its time advances the drift).
+        value : float
+            The true value of the measured quantity [SI].
+        """
         if self._t is not None:
             self.gm.step(truth.t_s - self._t)
         self._t = truth.t_s
@@ -468,7 +514,13 @@ class Barometer(BiasedScalarSensor):
         return self.bias
 
     def sample(self, truth: State) -> float:
-        """Barometric height [m] at ``truth.t_s``."""
+        """Barometric height [m] at ``truth.t_s``.
+
+        Parameters
+        ----------
+        truth : State
+            The true state at the reading (SI, runway frame).
+        """
         return self.reading(truth, float(truth.position_m[1]))
 
 
@@ -518,7 +570,13 @@ class Compass(BiasedScalarSensor):
         return self.bias
 
     def sample(self, truth: State) -> float:
-        """Yaw relative to the runway [rad] at ``truth.t_s``."""
+        """Yaw relative to the runway [rad] at ``truth.t_s``.
+
+        Parameters
+        ----------
+        truth : State
+            The true state at the reading (SI, runway frame).
+        """
         y = self.reading(truth, float(truth.ypr_rad[0]))
         return (y + math.pi) % (2.0 * math.pi) - math.pi
 
@@ -653,7 +711,13 @@ class AirData:
         self.bias = float(rng.normal(0.0, self.spec.bias_m_s))
 
     def sample(self, truth: State) -> float:
-        """True airspeed [m/s] (never negative)."""
+        """True airspeed [m/s] (never negative).
+
+        Parameters
+        ----------
+        truth : State
+            The true state at the reading (SI, runway frame).
+        """
         v = truth.airspeed_m_s + self.bias + self.spec.noise_m_s * float(
             self.rng.standard_normal())
         return max(v, 0.0)
@@ -693,7 +757,13 @@ class RadioAltimeter:
         self.rng = rng
 
     def sample(self, truth: State) -> float | None:
-        """Height above ground [m], or None above the range."""
+        """Height above ground [m], or None above the range.
+
+        Parameters
+        ----------
+        truth : State
+            The true state at the reading (SI, runway frame).
+        """
         h = truth.height_agl_m
         s = self.spec
         if not h <= s.max_range_m:

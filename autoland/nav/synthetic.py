@@ -77,7 +77,15 @@ class SyntheticApproach:
 
     @classmethod
     def random(cls, rng: np.random.Generator, **kwargs) -> SyntheticApproach:
-        """An approach with uniformly random phases (other fields as given or default)."""
+        """An approach with uniformly random phases (other fields as given or default).
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            Draws the five phases.
+        **kwargs
+            Any other field of :class:`SyntheticApproach`.
+        """
         return cls(phases_rad=tuple(float(x) for x in rng.uniform(0.0, 2 * math.pi, 5)),
                    **kwargs)
 
@@ -87,7 +95,17 @@ class SyntheticApproach:
         return amp * s, amp * w * c, -amp * w * w * s
 
     def state(self, t_s: float) -> State:
-        """The truth at time ``t_s`` [s]."""
+        """The truth at a time.
+
+        Parameters
+        ----------
+        t_s : float
+            Time since the start [s].
+
+        Returns
+        -------
+        State
+        """
         t = float(t_s)
         v0 = self.ground_speed_m_s
         tg = math.tan(self.glide_rad)
@@ -152,12 +170,23 @@ class CrlbVisionSource:
         self.mount = mount or frames.CameraMount()
 
     def fix(self, truth: State) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """(body position [m], body yaw/pitch/roll [rad], covariance (6, 6)) for ``truth``."""
+        """(body position [m], body yaw/pitch/roll [rad], covariance (6, 6)) for ``truth``.
+
+        Parameters
+        ----------
+        truth : State
+            The true state at the camera frame.
+        """
         p, a, c = self.fixes([truth])
         return p[0], a[0], c[0]
 
     def fixes(self, truths: list[State]) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Fixes for several truth states at once (one batched CRLB).
+
+        Parameters
+        ----------
+        truths : list of State
+            The true states at the camera frames.
 
         Returns
         -------

@@ -30,6 +30,15 @@ def euler_rate_matrix(ypr_rad: ArrayLike) -> FloatArray:
     """E with ω_parent = E · (ψ̇, θ̇, φ̇) for the Z-Y-X sequence of :func:`frames.dcm_from_euler`.
 
     Singular at pitch ±90°, where yaw and roll are not separate angles.
+
+    Parameters
+    ----------
+    ypr_rad : array_like (3,)
+        Yaw, pitch, roll [rad] (roll does not enter).
+
+    Returns
+    -------
+    ndarray (3, 3)
     """
     yaw, pitch, _ = (float(a) for a in ypr_rad)
     cy, sy, cp, sp = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
