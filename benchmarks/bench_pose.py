@@ -1,7 +1,17 @@
 """Pose solvers side by side on the same frames: autoland.pose vs OpenCV's PnP solvers.
 
-Run:  /opt/venv/bin/python benchmarks/bench_pose.py [--quick]
+Run:  python benchmarks/bench_pose.py [--quick]
 Writes benchmarks/results/pose.txt (the README quotes it).
+
+      python benchmarks/bench_pose.py --mast [--repeats 7]
+Appends to benchmarks/results/pose-mast.txt: the speed aim's case, a 4-beacon layout with one
+beacon on a mast several metres above the others, spread over 620 m along the runway
+("runway-4": M3 on a 4 m mast, and the same with an 8 m mast), f = 1400 px, ranges 300–2500 m;
+autoland.pose.solve (no prior) against OpenCV's SQPnP on the same frames. Time per solve in
+CPU time (``time.process_time``), the solvers interleaved in each repeat, median over
+repeats; SQPnP both as the bare ``cv2.solvePnP`` call and with the conversion to the runway
+pose that autoland's fix carries; accuracy as in the main table (RMS error over the CRLB,
+wrong-solution rate).
 
 Per layout and range: 5 geometries of the approach envelope × 40 noise draws (0.3 px).
 Metrics per solver: RMS position / attitude error over the CRLB of the same frames (correct
@@ -85,12 +95,113 @@ def run_solver(name: str, b, truth, img):
     return out, (time.perf_counter() - t0) / len(img)
 
 
+MAST_RANGES_M = (300.0, 600.0, 1000.0, 1600.0, 2500.0)
+MAST_F_PX = 1400.0
+
+
+def mast_layouts() -> dict[str, np.ndarray]:
+    b = load_constellation("runway-4").positions_m
+    tall = b.copy()
+    tall[2, 1] = 8.0
+    return {"runway-4 (4 m mast)": b, "runway-4, 8 m mast": tall}
+
+
+def _cpu_per_solve(fn, items) -> float:
+    t0 = time.process_time()
+    for it in items:
+        fn(it)
+    return (time.process_time() - t0) / len(items)
+
+
+def mast_comparison(repeats: int, per_range: int, draws: int) -> str:
+    """The speed aim's layout: autoland.pose vs SQPnP, time ratio and accuracy (CPU time)."""
+    import statistics
+
+    import cv2
+
+    k = np.array([[MAST_F_PX, 0.0, 320.0], [0.0, MAST_F_PX, 256.0], [0.0, 0.0, 1.0]])
+    lines = [f"pose solve vs OpenCV SQPnP ({platform.machine()}, "
+             f"{time.strftime('%Y-%m-%d %H:%M')}; opencv {cv2.__version__}): f = "
+             f"{MAST_F_PX:g} px, 640x512, noise {NOISE_PX} px, ranges {MAST_RANGES_M} m, "
+             f"{per_range} geometries x {draws} draws per range, CPU time, {repeats} "
+             "interleaved repeats, median"]
+    for lname, b in mast_layouts().items():
+        rng = np.random.default_rng(20261221)
+        fs = env.sample_frames(b, rng, per_range=per_range,
+                               envelope=env.Envelope(ranges_m=MAST_RANGES_M),
+                               camera_matrix=k, mount=default_mount())
+        truth = np.repeat(fs.truth, draws, axis=0)
+        rlbl = np.repeat(fs.range_m, draws)
+        img = np.repeat(fs.image_px, draws, axis=0)
+        img = img + NOISE_PX * rng.standard_normal(img.shape)
+        obj = np.ascontiguousarray(b, dtype=float).reshape(-1, 1, 3)
+        imgs_cv = [np.ascontiguousarray(uv).reshape(-1, 1, 2) for uv in img]
+
+        def ours(uv, b=b, k=k):
+            return solve(uv, b, k)
+
+        def sqpnp_bare(uv, obj=obj, k=k):
+            return cv2.solvePnP(obj, uv, k, None, flags=cv2.SOLVEPNP_SQPNP)
+
+        def sqpnp_pose(uv, b=b, k=k):
+            return pcv.solve_cv("SQPNP", uv, b, k)
+
+        ours(img[0])
+        sqpnp_bare(imgs_cv[0])
+        sqpnp_pose(img[0])
+        rows = []
+        for _ in range(repeats):
+            rows.append((_cpu_per_solve(ours, img), _cpu_per_solve(sqpnp_bare, imgs_cv),
+                         _cpu_per_solve(sqpnp_pose, img)))
+        t_ours, t_bare, t_pose = (statistics.median(r[i] for r in rows) for i in range(3))
+        r_bare = statistics.median(r[0] / r[1] for r in rows)
+        r_pose = statistics.median(r[0] / r[2] for r in rows)
+        bound = crlb(b, k, truth[:, :3], truth[:, 3:], NOISE_PX)
+        sp = np.sqrt(np.trace(bound[:, :3, :3], axis1=1, axis2=2))
+        sa = np.sqrt(np.trace(bound[:, 3:, 3:], axis1=1, axis2=2))
+        acc = []
+        for name, fn in (("autoland", ours), ("SQPnP", sqpnp_pose)):
+            params = np.full((len(img), 6), np.nan)
+            for i, uv in enumerate(img):
+                if name == "autoland":
+                    fix = fn(uv)
+                    if fix.valid:
+                        params[i] = fix.params
+                else:
+                    sol = fn(uv)
+                    if sol is not None:
+                        params[i] = sol
+            ep, ea = errors(params, truth)
+            wrong = ~(ep <= 10.0 * sp)
+            cells = [np.sqrt(np.mean(ep[(rlbl == r) & ~wrong] ** 2
+                                     / sp[(rlbl == r) & ~wrong] ** 2))
+                     for r in MAST_RANGES_M]
+            att = np.sqrt(np.mean(ea[~wrong] ** 2 / sa[~wrong] ** 2))
+            acc.append(f"    {name:9s} pos RMS/CRLB " + " ".join(f"{c:5.3f}" for c in cells)
+                       + f"; att {att:5.3f}; wrong {100 * wrong.mean():4.1f} %")
+        lines += [f"  {lname}: {len(img)} frames",
+                  f"    time per solve: autoland {t_ours * 1e6:6.1f} us, SQPnP call "
+                  f"{t_bare * 1e6:6.1f} us, SQPnP + runway pose {t_pose * 1e6:6.1f} us; "
+                  f"autoland / SQPnP call {r_bare:4.2f}, autoland / (SQPnP + pose) "
+                  f"{r_pose:4.2f}", *acc]
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer frames (smoke run)")
+    ap.add_argument("--mast", action="store_true",
+                    help="only the mast-layout comparison with SQPnP (pose-mast.txt)")
+    ap.add_argument("--repeats", type=int, default=7, help="repeats of --mast's timing")
     ap.add_argument("--out", type=Path,
                     default=Path(__file__).resolve().parent / "results" / "pose.txt")
     args = ap.parse_args(argv)
+    if args.mast:
+        from _results import publish
+
+        per_range, draws = (4, 5) if args.quick else (20, 10)
+        publish("pose-mast", mast_comparison(args.repeats, per_range, draws))
+        return 0
     geoms, draws = (2, 10) if args.quick else (5, 40)
     lines = [
         "Pose solvers on the same frames (benchmarks/bench_pose.py)",

@@ -6,6 +6,14 @@ Measures batch throughput of ``sample()`` and the per-call cost of ``step()`` (c
 airspeed, airspeed changing every step with exact re-discretisation, and with the
 ``step_length_rtol`` shortcut), plus ``set_height`` and construction; each figure is the
 median of several repeats. Writes ``benchmarks/results/turbulence.txt``.
+
+    python benchmarks/bench_turbulence.py --set-height [--repeats 7]
+
+Only ``set_height`` along a descent (MIL rules with rates, as the loop's ``paper-surface``
+and MIL presets use it once a second), against the full rebuild on every call (the reference
+path of ``tests/test_turbulence_bookkeeping.py``, which gives the same numbers bit for bit):
+CPU time (``time.process_time``), the two interleaved in each repeat, median. Appends to
+``benchmarks/results/turbulence-set-height.txt``.
 """
 
 from __future__ import annotations
@@ -40,7 +48,51 @@ def _median(fn, repeats: int = REPEATS) -> float:
     return statistics.median(times)
 
 
+def set_height_comparison(repeats: int) -> str:
+    """set_height per call [µs] against the full-rebuild reference, CPU time, interleaved."""
+    import importlib.util
+    import sys
+
+    from _results import machine_line
+
+    path = Path(__file__).resolve().parents[1] / "tests" / "test_turbulence_bookkeeping.py"
+    spec = importlib.util.spec_from_file_location("_bookkeeping_reference", path)
+    ref_mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = ref_mod
+    spec.loader.exec_module(ref_mod)
+    heights = np.linspace(300.0, 3.0, 300).tolist()     # a descent at ~3 m/s, once a second
+    rows = []
+    for _ in range(repeats):
+        out = []
+        for cls in (DrydenTurbulence, ref_mod.ReferenceDryden):
+            turb = cls.from_mil(300.0, wind_speed_20ft_m_s=7.7, span_m=3.0, seed=1)
+            t0 = time.process_time()
+            for h in heights:
+                turb.set_height(h)
+            out.append((time.process_time() - t0) / len(heights) * 1e6)
+        rows.append(out)
+    fast = statistics.median(r[0] for r in rows)
+    full = statistics.median(r[1] for r in rows)
+    ratio = statistics.median(r[1] / r[0] for r in rows)
+    return (f"set_height, MIL low altitude with rates (b = 3 m), 300 -> 3 m ({machine_line()}), "
+            f"CPU time, {repeats} interleaved repeats, median\n"
+            f"  set_height:             {fast:7.0f} us/call\n"
+            f"  full rebuild reference: {full:7.0f} us/call (same numbers bit for bit)\n"
+            f"  speed-up:               {ratio:7.2f}x\n")
+
+
 def main() -> None:
+    import argparse
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--set-height", action="store_true")
+    ap.add_argument("--repeats", type=int, default=7)
+    args = ap.parse_args()
+    if args.set_height:
+        from _results import publish
+
+        publish("turbulence-set-height", set_height_comparison(args.repeats))
+        return
     lines = [
         "autoland turbulence benchmark (benchmarks/bench_turbulence.py)",
         f"date: {datetime.datetime.now().isoformat(timespec='seconds')}",
