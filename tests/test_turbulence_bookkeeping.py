@@ -215,6 +215,12 @@ def test_direct_lapack_lyapunov_is_scipys_bit_for_bit():
                 assert np.array_equal(dryden._lyapunov(a, bbt), scipy_lyapunov(a, bbt))
                 checked += 1
     assert checked == 6 * (4 + 4)
+    # The 1×1 groups (u, and p with rates) over a wide range of poles and gains.
+    rng = np.random.default_rng(4)
+    for a11, b1 in zip(-(10.0 ** rng.uniform(-4, 2, 500)), 10.0 ** rng.uniform(-4, 2, 500),
+                       strict=True):
+        a, bbt = np.array([[a11]]), np.array([[b1 * b1]])
+        assert np.array_equal(dryden._lyapunov(a, bbt), scipy_lyapunov(a, bbt))
 
 
 def test_unchanged_and_sigma_only_changes_do_not_rebuild(monkeypatch):

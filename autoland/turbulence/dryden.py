@@ -27,11 +27,11 @@ import numbers
 from collections.abc import Callable
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg.lapack import dgees as _dgees
 from scipy.linalg.lapack import dpotrf as _dpotrf
 from scipy.linalg.lapack import dtrsyl as _dtrsyl
+from scipy.linalg.lapack import dtrtrs as _dtrtrs
 from scipy.signal import lfilter
 
 from autoland.turbulence import spectra
@@ -292,6 +292,10 @@ def _lyapunov(a: FloatArray, bbt: FloatArray) -> FloatArray:
     """
     q = -bbt
     n = a.shape[0]
+    if n == 1:
+        # What the two LAPACK calls reduce to at 1×1 (Schur vector 1, dtrsyl's x = q/(a + a)).
+        x = q[0, 0] / (a[0, 0] + a[0, 0])
+        return np.array([[0.5 * (x + x)]])
     lwork = _GEES_LWORK.get(n)
     if lwork is None:
         lwork = _GEES_LWORK[n] = int(_dgees(_no_sort, a, lwork=-1)[-2][0].real)
@@ -428,36 +432,37 @@ class DrydenTurbulence:
         else:
             s3 = math.sqrt(3.0)
             channels = [
-                spectra.cascade((), (l_u,), math.sqrt(2.0 * l_u)),
+                _first_order(l_u, math.sqrt(2.0 * l_u)),
                 spectra.cascade((s3 * l_v,), (l_v, l_v), math.sqrt(l_v)),
                 spectra.cascade((s3 * l_w,), (l_w, l_w), math.sqrt(l_w)),
             ]
         sizes = [len(ch[1]) for ch in channels]
         n_lin = sum(sizes)
         n = n_lin + (_N_RATE if b is not None else 0)
-        a = np.zeros((n, n))
-        bm = np.zeros((n, 4))
-        groups: list[list[int]] = []
+        channel_src: list[list[int]] = []
         start = 0
-        for k, (ak, bk, _) in enumerate(channels):
-            idx = list(range(start, start + sizes[k]))
-            a[np.ix_(idx, idx)] = ak
-            bm[idx, k] = bk
-            groups.append(idx)
-            start += sizes[k]
-        channel_src = [list(g) for g in groups]
+        for size in sizes:
+            channel_src.append(list(range(start, start + size)))
+            start += size
+        groups = [list(g) for g in channel_src]
         if b is not None:
             i_r, i_q, i_p = n_lin, n_lin + 1, n_lin + 2
+            groups[1].append(i_r)
+            groups[2].append(i_q)
+            groups.append([i_p])
+        layout = self._layout_for(n, n_lin, groups, channel_src)
+        a = np.zeros((n, n))
+        bm = np.zeros((n, 4))
+        for k, (ak, bk, _) in enumerate(channels):
+            a[layout["channel_ix"][k]] = ak
+            bm[channel_src[k], k] = bk
+        if b is not None:
             for i_state, k_src, tau in ((i_r, 1, 3.0 * b / math.pi), (i_q, 2, 4.0 * b / math.pi)):
-                src = groups[k_src]
-                a[i_state, src] = channels[k_src][2] / tau
+                a[i_state, channel_src[k_src]] = channels[k_src][2] / tau
                 a[i_state, i_state] = -1.0 / tau
-                groups[k_src] = src + [i_state]
             tau_p = 4.0 * b / math.pi
             a[i_p, i_p] = -1.0 / tau_p
             bm[i_p, 3] = 1.0 / tau_p
-            groups.append([i_p])
-        layout = self._layout_for(n, n_lin, groups)
         p = np.zeros((n, n))
         for grp, ix in zip(groups, layout["ix"], strict=True):
             bg = bm[grp]
@@ -469,8 +474,12 @@ class DrydenTurbulence:
         bm = bm / d[:, None]
         p = p / np.outer(d, d)
         chol_p = np.zeros((n, n))
-        for ix in layout["ix"]:
-            chol_p[ix] = np.linalg.cholesky(p[ix])
+        for grp, ix in zip(groups, layout["ix"], strict=True):
+            if len(grp) == 1:  # LAPACK's potrf of a 1×1 matrix is its square root
+                i = grp[0]
+                chol_p[i, i] = math.sqrt(p[i, i])
+            else:
+                chol_p[ix] = np.linalg.cholesky(p[ix])
         self._a, self._b, self._p, self._chol_p = a, bm, p, chol_p
         self._balance = d
         self._channel_c = [ch[2] for ch in channels]
@@ -481,7 +490,8 @@ class DrydenTurbulence:
         self._cache: dict[float, _Discretisation] = {}
         self._disc: _Discretisation | None = None
 
-    def _layout_for(self, n: int, n_lin: int, groups: list[list[int]]) -> dict:
+    def _layout_for(self, n: int, n_lin: int, groups: list[list[int]],
+                    channel_src: list[list[int]]) -> dict:
         """Index bookkeeping of the state groups, made once per instance (it depends on the
         specification and the span only, never on σ or L)."""
         key = (n, tuple(tuple(g) for g in groups))
@@ -501,7 +511,8 @@ class DrydenTurbulence:
                            [tuple(j for j in owner[i] if j <= i) for i in range(n)])
         self._mask = mask
         self._off_mask = ~mask
-        self._layout = {"key": key, "ix": [np.ix_(grp, grp) for grp in groups], "kernels": {}}
+        self._layout = {"key": key, "ix": [np.ix_(grp, grp) for grp in groups],
+                        "channel_ix": [np.ix_(src, src) for src in channel_src], "kernels": {}}
         return self._layout
 
     def _set_outputs(self) -> None:
@@ -631,7 +642,11 @@ class DrydenTurbulence:
                 self._sigma = sigma
                 self._set_outputs()
             return
-        white = scipy.linalg.solve_triangular(self._chol_p, np.asarray(self._x), lower=True)
+        # scipy.linalg.solve_triangular's LAPACK call (C-ordered L: Lᵀ solved transposed),
+        # without its ~20 µs of argument checking.
+        white, info = _dtrtrs(self._chol_p.T, np.asarray(self._x), lower=0, trans=1)
+        if info != 0:
+            raise ValueError(f"turbulence state covariance factor is singular (dtrtrs {info})")
         self._sigma, self._length = sigma, length
         self._build()
         self._x = (self._chol_p @ white).tolist()
@@ -644,7 +659,7 @@ class DrydenTurbulence:
         jump in its state. Where the rule gives the same σ and L (above the low-altitude band,
         or at a clamped height) nothing is recomputed; a change of σ alone recomputes C only;
         a change of L recomputes the filters, their covariance and the discretisation
-        (~0.5–1 ms): call it when the height has changed appreciably (say by 5 %, or at
+        (a few hundred µs): call it when the height has changed appreciably (say by 5 %, or at
         1–10 Hz), not at every 120 Hz step.
 
         Parameters
@@ -900,6 +915,12 @@ class DrydenTurbulence:
         span = "" if self._span is None else f", span_m={self._span:g}"
         return (f"{type(self).__name__}(sigma_m_s={tuple(np.round(self._sigma, 4))}, "
                 f"length_m={tuple(np.round(self._length, 2))}, spec={self._spec!r}{span})")
+
+
+def _first_order(pole_m: float, gain: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """:func:`spectra.cascade` of gain/(1 + pκ) (one pole, no zero) without its general
+    machinery: A = −1/p, B = 1/p, C = gain, the same numbers (its 1×1 solve divides by 1)."""
+    return np.array([[-1.0 / pole_m]]), np.array([1.0 / pole_m]), np.array([gain])
 
 
 def _unit_variance(zeros_m: tuple[float, ...],
