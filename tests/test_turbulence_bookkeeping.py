@@ -237,3 +237,54 @@ def test_unchanged_and_sigma_only_changes_do_not_rebuild(monkeypatch):
     assert turb._disc is disc
     turb.set_height(100.0)  # low altitude: L changes
     assert builds == [1]
+
+
+def _count_discretisations(turb: DrydenTurbulence, speeds) -> tuple[int, list[float]]:
+    made, lengths = [], []
+    original = turb._discretisation
+
+    def counting(ds):
+        if ds not in turb._cache:
+            made.append(ds)
+        return original(ds)
+
+    turb._discretisation = counting
+    for v in speeds:
+        turb.step(v, 1.0 / 120.0)
+        lengths.append(turb._disc.ds)
+    del turb._discretisation
+    return len(made), lengths
+
+
+def test_step_length_grid_makes_each_grid_length_once():
+    # An airspeed jittering by ±1 % about a slow drift, as in the loop's turbulence.
+    rng = np.random.default_rng(2)
+    speeds = 25.0 + np.linspace(0.0, -2.0, 6000) + rng.normal(0.0, 0.25, 6000)
+    band = DrydenTurbulence.from_mil(60.0, wind_speed_20ft_m_s=7.7, span_m=3.0, seed=1)
+    band.step_length_rtol = 5e-3
+    grid = DrydenTurbulence.from_mil(60.0, wind_speed_20ft_m_s=7.7, span_m=3.0, seed=1)
+    grid.step_length_grid = 5e-3
+    n_band, _ = _count_discretisations(band, speeds)
+    n_grid, lengths = _count_discretisations(grid, speeds)
+    true = speeds / 120.0
+    # Each step advances a grid length within a factor (1 + g)^±½ of V·dt (plus rounding).
+    assert np.all(np.abs(np.log(np.array(lengths) / true)) <= 0.5 * math.log1p(5e-3) + 1e-12)
+    cells = len(set(lengths))
+    # Grid lengths recur and are found in the cache (32 entries, least recently used out,
+    # more than the ±3 σ jitter spans): each is made once, against one discretisation per
+    # band crossing without the grid.
+    assert n_grid == cells
+    assert n_band > 10 * n_grid
+    # Default (0): nothing snapped, the step-length band as before.
+    assert DrydenTurbulence().step_length_grid == 0.0
+
+
+def test_step_length_grid_keeps_the_process_stationary():
+    # Every snapped step is an exact discretisation of its own length: P is preserved.
+    turb = DrydenTurbulence(seed=3, span_m=3.0)
+    turb.step_length_grid = 5e-3
+    _, _, _, p = turb.continuous_model()
+    for v in (20.0, 24.9, 25.0, 25.1, 31.0):
+        turb.step(v, 1.0 / 120.0)
+        phi, g = turb._disc.phi, turb._disc.g
+        np.testing.assert_allclose(phi @ p @ phi.T + g @ g.T, p, atol=1e-13)

@@ -42,7 +42,7 @@ SeedLike = int | np.random.Generator | np.random.SeedSequence
 
 NOISE_BLOCK = 4096  #: rows of standard normals drawn from the generator at a time
 _CHUNK = 65536  #: steps per vectorised chunk in sample()
-_CACHE_SIZE = 8  #: discretisations kept (keyed by the step length VΔt)
+_CACHE_SIZE = 32  #: discretisations kept (keyed by the step length VΔt), ~2 kB each
 _N_RATE = 3  #: noise columns reserved for the r, q, p states
 
 #: q and r filter signs (s_q, s_r) per specification, see docs/turbulence.md.
@@ -341,6 +341,18 @@ class DrydenTurbulence:
         discretisation whenever V or Δt change. A value such as 1e-3 makes the gust field
         advance by a distance off by at most that fraction per step while saving the
         re-discretisation (~tens of µs) on most steps when V varies continuously.
+        The discretisation kept is the one made where the band was last left, so an
+        airspeed jittering about a band's edge makes a new one at each crossing (~20 a
+        second in the closed loop's turbulence).
+    step_length_grid : float
+        Relative spacing g of a geometric grid of step lengths, (1 + g)^k, that :meth:`step`
+        snaps VΔt to (nearest in log) before discretising [-]. Default 0: off. With g > 0
+        every step is still exact for the length it advances (the process stays exactly
+        stationary), that length is within a factor (1 + g)^±½ of VΔt, and the few grid
+        lengths an approach visits are discretised once each and found in the cache when
+        they recur: an airspeed jittering across a grid line costs no new discretisation.
+        Replaces :attr:`step_length_rtol` when set; the numbers differ from the unsnapped
+        ones (the gust field advances by the snapped lengths).
     """
 
     def __init__(self, sigma_m_s: ArrayLike = (2.0, 2.0, 2.0),
@@ -353,6 +365,7 @@ class DrydenTurbulence:
         self._seed = _check_seed(seed)
         self._rule: Callable[[float], tuple[FloatArray, FloatArray]] | None = None
         self.step_length_rtol = 0.0
+        self.step_length_grid = 0.0
         self._build()
         self._rng_state0 = (copy.deepcopy(self._seed.bit_generator.state)
                             if isinstance(self._seed, np.random.Generator) else None)
@@ -675,8 +688,12 @@ class DrydenTurbulence:
 
     # ------------------------------------------------------------------ discretisation
     def _discretisation(self, ds: float) -> _Discretisation:
-        disc = self._cache.get(ds)
-        if disc is None:
+        # Least recently used out: with step_length_grid the lengths an airspeed jitters
+        # across recur, and must stay in.
+        disc = self._cache.pop(ds, None)
+        if disc is not None:
+            self._cache[ds] = disc
+        else:
             phi = _expm_series(self._powers, self._norm_a, ds)
             phi[self._off_mask] = 0.0
             p = self._p
@@ -737,7 +754,8 @@ class DrydenTurbulence:
 
         Gives exactly the numbers :meth:`sample` gives for the same seed and the same sequence
         of (V, Δt). V and Δt may change between calls: the exact discretisation for the new
-        step length VΔt is computed then (and cached), see :attr:`step_length_rtol`.
+        step length VΔt is computed then (and cached), see :attr:`step_length_rtol` and
+        :attr:`step_length_grid`.
 
         Parameters
         ----------
@@ -752,10 +770,14 @@ class DrydenTurbulence:
             u, v, w [m/s] (and p, q, r [rad/s] when ``span_m`` was given).
         """
         ds = _step_length(airspeed_m_s, dt_s)
+        tol = self.step_length_rtol
+        if self.step_length_grid > 0.0:
+            h = math.log1p(self.step_length_grid)
+            ds = math.exp(round(math.log(ds) / h) * h)
+            tol = 0.0
         disc = self._disc
         if disc is None or (ds != disc.ds and not (
-                self.step_length_rtol > 0.0
-                and abs(ds - disc.ds) <= self.step_length_rtol * disc.ds)):
+                tol > 0.0 and abs(ds - disc.ds) <= tol * disc.ds)):
             disc = self._disc = self._discretisation(ds)
         if self._pos >= self._block.shape[1]:
             self._draw_block()
