@@ -14,6 +14,14 @@ and MIL presets use it once a second), against the full rebuild on every call (t
 path of ``tests/test_turbulence_bookkeeping.py``, which gives the same numbers bit for bit):
 CPU time (``time.process_time``), the two interleaved in each repeat, median. Appends to
 ``benchmarks/results/turbulence-set-height.txt``.
+
+    python benchmarks/bench_turbulence.py --step-length [--repeats 7]
+
+Only ``step()`` with an airspeed jittering by 1 % (σ) about a slow drift, 120 Hz, 50 s, MIL
+rules with rates: the step-length band ``step_length_rtol = 5e-3`` (the loop's) against the
+opt-in ``step_length_grid = 5e-3``; discretisations made and CPU µs per step, the two
+interleaved in each repeat, median. Appends to
+``benchmarks/results/turbulence-step-length.txt``.
 """
 
 from __future__ import annotations
@@ -81,13 +89,57 @@ def set_height_comparison(repeats: int) -> str:
             f"  speed-up:               {ratio:7.2f}x\n")
 
 
+def step_length_comparison(repeats: int) -> str:
+    """Discretisations and µs per step: step-length band against grid, CPU time."""
+    from _results import machine_line
+
+    rng = np.random.default_rng(2)
+    speeds = (25.0 + np.linspace(0.0, -2.0, 6000) + rng.normal(0.0, 0.25, 6000)).tolist()
+    rows = []
+    made = {}
+    for _ in range(repeats):
+        out = []
+        for attr in ("step_length_rtol", "step_length_grid"):
+            turb = DrydenTurbulence.from_mil(60.0, wind_speed_20ft_m_s=7.7, span_m=3.0, seed=1)
+            setattr(turb, attr, 5e-3)
+            count = [0]
+            original = turb._discretisation
+
+            def counting(ds, t=turb, c=count, f=original):
+                if ds not in t._cache:
+                    c[0] += 1
+                return f(ds)
+
+            turb._discretisation = counting
+            t0 = time.process_time()
+            for v in speeds:
+                turb.step(v, DT)
+            out.append((time.process_time() - t0) / len(speeds) * 1e6)
+            made[attr] = count[0]
+        rows.append(out)
+    band = statistics.median(r[0] for r in rows)
+    grid = statistics.median(r[1] for r in rows)
+    return (f"step(), airspeed 25 -> 23 m/s with 0.25 m/s jitter, 120 Hz, 50 s, MIL with rates "
+            f"({machine_line()}), CPU time, {repeats} interleaved repeats, median\n"
+            f"  step_length_rtol 5e-3: {made['step_length_rtol']:5d} discretisations, "
+            f"{band:6.2f} us/step\n"
+            f"  step_length_grid 5e-3: {made['step_length_grid']:5d} discretisations, "
+            f"{grid:6.2f} us/step\n")
+
+
 def main() -> None:
     import argparse
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--set-height", action="store_true")
+    ap.add_argument("--step-length", action="store_true")
     ap.add_argument("--repeats", type=int, default=7)
     args = ap.parse_args()
+    if args.step_length:
+        from _results import publish
+
+        publish("turbulence-step-length", step_length_comparison(args.repeats))
+        return
     if args.set_height:
         from _results import publish
 
