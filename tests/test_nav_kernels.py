@@ -1,9 +1,9 @@
 """The navigator's compiled kernels (:mod:`autoland.nav._kernels`) against the Python
 reference, on inputs replayed from filter runs.
 
-The runs are those of ``tests/test_nav_replay.py`` (synthetic approach, 120 Hz inertial truth,
-GPS and vision aiding, so the nominal state is corrected between predictions as in the
-loop). Every IMU reading, INS prediction and covariance flush the reference performs is
+The runs are built like those of ``tests/test_nav_replay.py`` (synthetic approach, 120 Hz
+inertial truth, GPS or vision aiding, so the nominal state is corrected between predictions as
+in the loop). Every IMU reading, INS prediction and covariance flush the reference performs is
 recorded with its inputs; the kernel is then called on those inputs. IMU read and INS predict
 must agree bit for bit (same operations in the same order). The flush skips Φ's zero terms
 and sums the others in index order where BLAS uses its own order, so it is held to the
@@ -121,7 +121,7 @@ def test_ins_predict_is_bit_identical(recorded):
         if reortho:
             K.reorthonormalise(ins)
         assert np.array_equal(ins, after)
-        assert flushed == (t >= 0.1)
+        assert flushed == (t >= 0.1)  # NavConfig's default covariance_interval_s
 
 
 def test_fused_imu_read_predict_equals_the_two_calls(recorded):
