@@ -27,9 +27,11 @@ import numbers
 from collections.abc import Callable
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg.lapack import dgees as _dgees
 from scipy.linalg.lapack import dpotrf as _dpotrf
+from scipy.linalg.lapack import dtrsyl as _dtrsyl
+from scipy.linalg.lapack import dtrtrs as _dtrtrs
 from scipy.signal import lfilter
 
 from autoland.turbulence import spectra
@@ -40,7 +42,7 @@ SeedLike = int | np.random.Generator | np.random.SeedSequence
 
 NOISE_BLOCK = 4096  #: rows of standard normals drawn from the generator at a time
 _CHUNK = 65536  #: steps per vectorised chunk in sample()
-_CACHE_SIZE = 8  #: discretisations kept (keyed by the step length VΔt)
+_CACHE_SIZE = 32  #: discretisations kept (keyed by the step length VΔt), ~2 kB each
 _N_RATE = 3  #: noise columns reserved for the r, q, p states
 
 #: q and r filter signs (s_q, s_r) per specification, see docs/turbulence.md.
@@ -259,8 +261,22 @@ def _make_kernel(n: int, structure: tuple[list[int], list[tuple[int, ...]], list
     return _KERNELS[key]
 
 
+_GEES_LWORK: dict[int, int] = {}  #: optimal dgees workspace per matrix order
+
+
+def _no_sort(wr: float, wi: float | None = None) -> None:
+    """Eigenvalue selector for an unsorted real Schur form (dgees' callback)."""
+    return None
+
+
 def _lyapunov(a: FloatArray, bbt: FloatArray) -> FloatArray:
     """Stationary covariance P [-] of ẋ = Ax + Bn: A P + P Aᵀ + BBᵀ = 0, symmetrised.
+
+    Bartels–Stewart with the LAPACK calls of :func:`scipy.linalg.solve_continuous_lyapunov`
+    made directly (real Schur form by dgees, the triangular Sylvester equation by dtrsyl,
+    the same products in the same order), so P is bit for bit the library's (tested), without
+    its ~150 µs of argument checking a call: :meth:`DrydenTurbulence.set_height` solves three
+    or four of these whenever L changes.
 
     Parameters
     ----------
@@ -272,9 +288,27 @@ def _lyapunov(a: FloatArray, bbt: FloatArray) -> FloatArray:
     Returns
     -------
     array (n, n)
-        P [-] (once per parameter set, so the library solver's cost does not matter).
+        P [-].
     """
-    p = scipy.linalg.solve_continuous_lyapunov(a, -bbt)
+    q = -bbt
+    n = a.shape[0]
+    if n == 1:
+        # What the two LAPACK calls reduce to at 1×1 (Schur vector 1, dtrsyl's x = q/(a + a)).
+        x = q[0, 0] / (a[0, 0] + a[0, 0])
+        return np.array([[0.5 * (x + x)]])
+    lwork = _GEES_LWORK.get(n)
+    if lwork is None:
+        lwork = _GEES_LWORK[n] = int(_dgees(_no_sort, a, lwork=-1)[-2][0].real)
+    r, _, _, _, u, _, info = _dgees(_no_sort, a, lwork=lwork)
+    if info != 0:
+        raise ValueError(f"real Schur form of the turbulence filter not found (dgees info {info})")
+    f = u.conj().T.dot(q.dot(u))
+    y, scale, info = _dtrsyl(r, r, f, tranb="T")
+    if info < 0:
+        raise ValueError(f"stationary covariance of the turbulence filter not found "
+                         f"(dtrsyl info {info})")
+    y *= scale
+    p = u.dot(y).dot(u.conj().T)
     return 0.5 * (p + p.T)
 
 
@@ -307,6 +341,18 @@ class DrydenTurbulence:
         discretisation whenever V or Δt change. A value such as 1e-3 makes the gust field
         advance by a distance off by at most that fraction per step while saving the
         re-discretisation (~tens of µs) on most steps when V varies continuously.
+        The discretisation kept is the one made where the band was last left, so an
+        airspeed jittering about a band's edge makes a new one at each crossing (~20 a
+        second in the closed loop's turbulence).
+    step_length_grid : float
+        Relative spacing g of a geometric grid of step lengths, (1 + g)^k, that :meth:`step`
+        snaps VΔt to (nearest in log) before discretising [-]. Default 0: off. With g > 0
+        every step is still exact for the length it advances (the process stays exactly
+        stationary), that length is within a factor (1 + g)^±½ of VΔt, and the few grid
+        lengths an approach visits are discretised once each and found in the cache when
+        they recur: an airspeed jittering across a grid line costs no new discretisation.
+        Replaces :attr:`step_length_rtol` when set; the numbers differ from the unsnapped
+        ones (the gust field advances by the snapped lengths).
     """
 
     def __init__(self, sigma_m_s: ArrayLike = (2.0, 2.0, 2.0),
@@ -319,6 +365,7 @@ class DrydenTurbulence:
         self._seed = _check_seed(seed)
         self._rule: Callable[[float], tuple[FloatArray, FloatArray]] | None = None
         self.step_length_rtol = 0.0
+        self.step_length_grid = 0.0
         self._build()
         self._rng_state0 = (copy.deepcopy(self._seed.bit_generator.state)
                             if isinstance(self._seed, np.random.Generator) else None)
@@ -375,7 +422,13 @@ class DrydenTurbulence:
         self._rule = rule
 
     def _build(self) -> None:
-        """Assemble the joint state space (A, B, C), the stationary covariance and its factor."""
+        """Assemble the joint state space (A, B, C), the stationary covariance and its factor.
+
+        Everything that depends on L is computed here; the index bookkeeping that depends only
+        on the specification and the span (state groups, kernel structure, masks) is made on
+        the first call and kept (:meth:`_layout_for`), and C, which alone depends on σ, is
+        made by :meth:`_set_outputs`.
+        """
         spec, b = self._spec, self._span
         scale = np.array([1.0, 2.0, 2.0]) if spec == "MIL-HDBK-1797" else np.ones(3)
         l_u, l_v, l_w = self._length * scale
@@ -392,49 +445,39 @@ class DrydenTurbulence:
         else:
             s3 = math.sqrt(3.0)
             channels = [
-                spectra.cascade((), (l_u,), math.sqrt(2.0 * l_u)),
+                _first_order(l_u, math.sqrt(2.0 * l_u)),
                 spectra.cascade((s3 * l_v,), (l_v, l_v), math.sqrt(l_v)),
                 spectra.cascade((s3 * l_w,), (l_w, l_w), math.sqrt(l_w)),
             ]
         sizes = [len(ch[1]) for ch in channels]
         n_lin = sum(sizes)
         n = n_lin + (_N_RATE if b is not None else 0)
-        n_out = 6 if b is not None else 3
+        channel_src: list[list[int]] = []
+        start = 0
+        for size in sizes:
+            channel_src.append(list(range(start, start + size)))
+            start += size
+        groups = [list(g) for g in channel_src]
+        if b is not None:
+            i_r, i_q, i_p = n_lin, n_lin + 1, n_lin + 2
+            groups[1].append(i_r)
+            groups[2].append(i_q)
+            groups.append([i_p])
+        layout = self._layout_for(n, n_lin, groups, channel_src)
         a = np.zeros((n, n))
         bm = np.zeros((n, 4))
-        c = np.zeros((n_out, n))
-        groups: list[list[int]] = []
-        start = 0
-        for k, (ak, bk, ck) in enumerate(channels):
-            idx = list(range(start, start + sizes[k]))
-            a[np.ix_(idx, idx)] = ak
-            bm[idx, k] = bk
-            c[k, idx] = self._sigma[k] * ck
-            groups.append(idx)
-            start += sizes[k]
+        for k, (ak, bk, _) in enumerate(channels):
+            a[layout["channel_ix"][k]] = ak
+            bm[channel_src[k], k] = bk
         if b is not None:
-            s_q, s_r = RATE_SIGNS[spec]
-            i_r, i_q, i_p = n_lin, n_lin + 1, n_lin + 2
-            for i_state, k_src, tau, sign, row in ((i_r, 1, 3.0 * b / math.pi, s_r, 5),
-                                                    (i_q, 2, 4.0 * b / math.pi, s_q, 4)):
-                src = groups[k_src]
-                c_unit = channels[k_src][2]
-                a[i_state, src] = c_unit / tau
+            for i_state, k_src, tau in ((i_r, 1, 3.0 * b / math.pi), (i_q, 2, 4.0 * b / math.pi)):
+                a[i_state, channel_src[k_src]] = channels[k_src][2] / tau
                 a[i_state, i_state] = -1.0 / tau
-                sig = self._sigma[k_src]
-                c[row, src] = sign * sig * c_unit / tau
-                c[row, i_state] = -sign * sig / tau
-                groups[k_src] = src + [i_state]
             tau_p = 4.0 * b / math.pi
             a[i_p, i_p] = -1.0 / tau_p
             bm[i_p, 3] = 1.0 / tau_p
-            k_p = (self._sigma[2] * math.sqrt(0.8 * math.pi / l_w)
-                   * (math.pi * l_w / (4.0 * b)) ** (1.0 / 6.0))
-            c[3, i_p] = k_p
-            groups.append([i_p])
         p = np.zeros((n, n))
-        for grp in groups:
-            ix = np.ix_(grp, grp)
+        for grp, ix in zip(groups, layout["ix"], strict=True):
             bg = bm[grp]
             p[ix] = _lyapunov(a[ix], bg @ bg.T)
         # Balance: scale every state to unit stationary variance (keeps A lower triangular and
@@ -442,35 +485,85 @@ class DrydenTurbulence:
         d = np.sqrt(np.diag(p))
         a = a * d[None, :] / d[:, None]
         bm = bm / d[:, None]
-        c = c * d[None, :]
         p = p / np.outer(d, d)
         chol_p = np.zeros((n, n))
-        for grp in groups:
-            ix = np.ix_(grp, grp)
-            chol_p[ix] = np.linalg.cholesky(p[ix])
-        self._a, self._b, self._c, self._p, self._chol_p = a, bm, c, p, chol_p
-        self._groups = groups
-        self._n_state = n
-        self._n_cols = n_lin + _N_RATE
-        owner = {i: grp for grp in groups for i in grp}
-        self._structure = (list(range(n)),
-                           [tuple(j for j in owner[i] if j < i) for i in range(n)],
-                           [tuple(j for j in owner[i] if j <= i) for i in range(n)])
-        self._mask = np.zeros((n, n), dtype=bool)
-        for grp in groups:
-            self._mask[np.ix_(grp, grp)] = True
-        self._mask &= np.tri(n, dtype=bool)
-        self._off_mask = ~self._mask
-        self._out_terms = [(tuple(j for j in range(n) if c[o, j] != 0.0),
-                            [float(c[o, j]) for j in range(n) if c[o, j] != 0.0])
-                           for o in range(n_out)]
-        self._kernel, self._coef_index = _make_kernel(n, self._structure,
-                                                      [idx for idx, _ in self._out_terms])
-        self._out_coef = [v for _, coef in self._out_terms for v in coef]
+        for grp, ix in zip(groups, layout["ix"], strict=True):
+            if len(grp) == 1:  # LAPACK's potrf of a 1×1 matrix is its square root
+                i = grp[0]
+                chol_p[i, i] = math.sqrt(p[i, i])
+            else:
+                chol_p[ix] = np.linalg.cholesky(p[ix])
+        self._a, self._b, self._p, self._chol_p = a, bm, p, chol_p
+        self._balance = d
+        self._channel_c = [ch[2] for ch in channels]
+        self._channel_src = channel_src
+        self._set_outputs()
         self._powers = _matrix_powers(a)
         self._norm_a = float(np.max(np.sum(np.abs(a), axis=0)))
         self._cache: dict[float, _Discretisation] = {}
         self._disc: _Discretisation | None = None
+
+    def _layout_for(self, n: int, n_lin: int, groups: list[list[int]],
+                    channel_src: list[list[int]]) -> dict:
+        """Index bookkeeping of the state groups, made once per instance (it depends on the
+        specification and the span only, never on σ or L)."""
+        key = (n, tuple(tuple(g) for g in groups))
+        layout = getattr(self, "_layout", None)
+        if layout is not None and layout["key"] == key:
+            return layout
+        owner = {i: grp for grp in groups for i in grp}
+        mask = np.zeros((n, n), dtype=bool)
+        for grp in groups:
+            mask[np.ix_(grp, grp)] = True
+        mask &= np.tri(n, dtype=bool)
+        self._groups = groups
+        self._n_state = n
+        self._n_cols = n_lin + _N_RATE
+        self._structure = (list(range(n)),
+                           [tuple(j for j in owner[i] if j < i) for i in range(n)],
+                           [tuple(j for j in owner[i] if j <= i) for i in range(n)])
+        self._mask = mask
+        self._off_mask = ~mask
+        self._layout = {"key": key, "ix": [np.ix_(grp, grp) for grp in groups],
+                        "channel_ix": [np.ix_(src, src) for src in channel_src], "kernels": {}}
+        return self._layout
+
+    def _set_outputs(self) -> None:
+        """C from σ, the channels' unit output rows and the balancing; the step kernel for it.
+
+        The only part of the model that σ changes, so a change of σ alone costs this and no
+        rebuild (the states, their covariance and every discretisation stay valid).
+        """
+        spec, b, n = self._spec, self._span, self._n_state
+        n_out = 6 if b is not None else 3
+        c = np.zeros((n_out, n))
+        for k in range(3):
+            c[k, self._channel_src[k]] = self._sigma[k] * self._channel_c[k]
+        if b is not None:
+            s_q, s_r = RATE_SIGNS[spec]
+            n_lin = self._n_cols - _N_RATE
+            i_r, i_q, i_p = n_lin, n_lin + 1, n_lin + 2
+            for i_state, k_src, tau, sign, row in ((i_r, 1, 3.0 * b / math.pi, s_r, 5),
+                                                    (i_q, 2, 4.0 * b / math.pi, s_q, 4)):
+                src = self._channel_src[k_src]
+                sig = self._sigma[k_src]
+                c[row, src] = sign * sig * self._channel_c[k_src] / tau
+                c[row, i_state] = -sign * sig / tau
+            l_w = self._effective_length[2]
+            k_p = (self._sigma[2] * math.sqrt(0.8 * math.pi / l_w)
+                   * (math.pi * l_w / (4.0 * b)) ** (1.0 / 6.0))
+            c[3, i_p] = k_p
+        c = c * self._balance[None, :]
+        self._c = c
+        rows = c.tolist()
+        self._out_terms = [(tuple(j for j, v in enumerate(row) if v != 0.0),
+                            [v for v in row if v != 0.0]) for row in rows]
+        pattern = tuple(idx for idx, _ in self._out_terms)
+        kernels = self._layout["kernels"]
+        if pattern not in kernels:
+            kernels[pattern] = _make_kernel(n, self._structure, list(pattern))
+        self._kernel, self._coef_index = kernels[pattern]
+        self._out_coef = [v for _, coef in self._out_terms for v in coef]
 
     # ------------------------------------------------------------------ properties
     @property
@@ -542,7 +635,8 @@ class DrydenTurbulence:
         The state is whitened with the old stationary covariance and re-coloured with the new
         one (x ← chol(P_new) chol(P_old)⁻¹ x): a stationary state stays stationary, the gust
         moves continuously when σ and L change slowly, and the noise stream is unchanged. If
-        only σ changes the state is untouched and the outputs simply scale.
+        only σ changes the state and the discretisations are kept and the outputs simply
+        scale; if neither changes, nothing happens.
 
         Parameters
         ----------
@@ -555,15 +649,18 @@ class DrydenTurbulence:
                                                                allow_zero=True)
         length = self._length if length_m is None else _triple(length_m, "length_m", "m",
                                                                 allow_zero=False)
-        same_length = np.array_equal(length, self._length)
-        old_chol = self._chol_p
-        self._sigma, self._length = sigma, length
-        if same_length:
-            keep = self._chol_p, self._p, self._cache, self._disc
-            self._build()
-            self._chol_p, self._p, self._cache, self._disc = keep
+        if np.array_equal(length, self._length):
+            # The states, their covariance and every discretisation depend on L only.
+            if not np.array_equal(sigma, self._sigma):
+                self._sigma = sigma
+                self._set_outputs()
             return
-        white = scipy.linalg.solve_triangular(old_chol, np.asarray(self._x), lower=True)
+        # scipy.linalg.solve_triangular's LAPACK call (C-ordered L: Lᵀ solved transposed),
+        # without its ~20 µs of argument checking.
+        white, info = _dtrtrs(self._chol_p.T, np.asarray(self._x), lower=0, trans=1)
+        if info != 0:
+            raise ValueError(f"turbulence state covariance factor is singular (dtrtrs {info})")
+        self._sigma, self._length = sigma, length
         self._build()
         self._x = (self._chol_p @ white).tolist()
 
@@ -572,8 +669,11 @@ class DrydenTurbulence:
 
         Applies the height rule (the MIL rules with the W20 and severity given to
         :meth:`from_mil`) through :meth:`set_parameters`, so the process continues without a
-        jump in its state. It costs a rebuild (~0.4 ms): call it when the height has changed
-        appreciably (say by 5 %, or at 1–10 Hz), not at every 120 Hz step.
+        jump in its state. Where the rule gives the same σ and L (above the low-altitude band,
+        or at a clamped height) nothing is recomputed; a change of σ alone recomputes C only;
+        a change of L recomputes the filters, their covariance and the discretisation
+        (a few hundred µs): call it when the height has changed appreciably (say by 5 %, or at
+        1–10 Hz), not at every 120 Hz step.
 
         Parameters
         ----------
@@ -588,8 +688,12 @@ class DrydenTurbulence:
 
     # ------------------------------------------------------------------ discretisation
     def _discretisation(self, ds: float) -> _Discretisation:
-        disc = self._cache.get(ds)
-        if disc is None:
+        # Least recently used out: with step_length_grid the lengths an airspeed jitters
+        # across recur, and must stay in.
+        disc = self._cache.pop(ds, None)
+        if disc is not None:
+            self._cache[ds] = disc
+        else:
             phi = _expm_series(self._powers, self._norm_a, ds)
             phi[self._off_mask] = 0.0
             p = self._p
@@ -650,7 +754,8 @@ class DrydenTurbulence:
 
         Gives exactly the numbers :meth:`sample` gives for the same seed and the same sequence
         of (V, Δt). V and Δt may change between calls: the exact discretisation for the new
-        step length VΔt is computed then (and cached), see :attr:`step_length_rtol`.
+        step length VΔt is computed then (and cached), see :attr:`step_length_rtol` and
+        :attr:`step_length_grid`.
 
         Parameters
         ----------
@@ -665,10 +770,14 @@ class DrydenTurbulence:
             u, v, w [m/s] (and p, q, r [rad/s] when ``span_m`` was given).
         """
         ds = _step_length(airspeed_m_s, dt_s)
+        tol = self.step_length_rtol
+        if self.step_length_grid > 0.0:
+            h = math.log1p(self.step_length_grid)
+            ds = math.exp(round(math.log(ds) / h) * h)
+            tol = 0.0
         disc = self._disc
         if disc is None or (ds != disc.ds and not (
-                self.step_length_rtol > 0.0
-                and abs(ds - disc.ds) <= self.step_length_rtol * disc.ds)):
+                tol > 0.0 and abs(ds - disc.ds) <= tol * disc.ds)):
             disc = self._disc = self._discretisation(ds)
         if self._pos >= self._block.shape[1]:
             self._draw_block()
@@ -828,6 +937,12 @@ class DrydenTurbulence:
         span = "" if self._span is None else f", span_m={self._span:g}"
         return (f"{type(self).__name__}(sigma_m_s={tuple(np.round(self._sigma, 4))}, "
                 f"length_m={tuple(np.round(self._length, 2))}, spec={self._spec!r}{span})")
+
+
+def _first_order(pole_m: float, gain: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """:func:`spectra.cascade` of gain/(1 + pκ) (one pole, no zero) without its general
+    machinery: A = −1/p, B = 1/p, C = gain, the same numbers (its 1×1 solve divides by 1)."""
+    return np.array([[-1.0 / pole_m]]), np.array([1.0 / pole_m]), np.array([gain])
 
 
 def _unit_variance(zeros_m: tuple[float, ...],
