@@ -32,12 +32,12 @@ def test_calm_air_landing(aircraft):
     assert s["within_performance"], s["performance_failed"]
     assert s["limit_exceeded"] == []
     # In calm air the touchdown lies well inside the box, leaving the turbulence its share:
-    # half of the lateral and bank figures, a third of the zone. The sink is held to 70 % of
-    # its figure only: the UAV's flare arrives at 0.67 m/s in calm air against the law's
-    # 0.3 m/s target (its flare tracking is the weakness the campaigns show too).
+    # half of the lateral, bank and sink figures, a third of the zone. (The flare law's own
+    # sink target is 0.3 m/s for both airframes, a third of the UAV's figure and a fifth of
+    # the C172's.)
     assert abs(s["touchdown_z_m"]) <= 0.5 * perf.max_abs_z_m
     assert abs(s["touchdown_x_from_aim_m"]) <= perf.zone_long_m / 3
-    assert s["touchdown_sink_rate_m_s"] <= 0.7 * perf.max_sink_rate_m_s
+    assert s["touchdown_sink_rate_m_s"] <= 0.5 * perf.max_sink_rate_m_s
     assert abs(s["touchdown_bank_deg"]) <= 0.5 * math.degrees(perf.max_abs_bank_rad)
     assert s["bounces"] == 0
     # The hierarchy was walked in order, each transition named.

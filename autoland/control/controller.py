@@ -284,9 +284,11 @@ class LandingController:
                 # arrives late and the touchdown is harder than the law's target.
                 h_law = h + g.get("flare_lead_s", 0.0) * nav.velocity_m_s[1]
                 sink_cmd = h_law / self.flare_tau_s + ap.touchdown_sink_m_s
-                if nav.position_m[0] > ap.aim_point_x_m + g.get("plant_past_aim_m", math.inf):
+                if (nav.position_m[0] > ap.aim_point_x_m + g.get("plant_past_aim_m", math.inf)
+                        and h < g.get("plant_max_height_m", math.inf)):
                     # Past the aim point with the wheels still up: a firmer sink plants the
-                    # aircraft in the zone instead of letting it float down the runway.
+                    # aircraft in the zone instead of letting it float down the runway; only
+                    # near the ground, as from a balloon it would be a dive.
                     sink_cmd += g["plant_sink_m_s"]
                 cmd.flight_path_rad = -math.asin(clamp(sink_cmd / v, 0.0, 0.5))
             elif mode.stage == "approach" and mode.section == "localiser":
