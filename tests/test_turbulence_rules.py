@@ -324,7 +324,7 @@ def test_surface_layer_w_follows_mil_low_altitude_structure():
 # Modules whose public API is being restructured by other work in progress (pending: their
 # docstrings are checked once that lands). Private modules (a leading underscore) and click
 # commands (documented by their --help) are not checked.
-_DOC_PENDING = ("autoland.control",)
+_DOC_PENDING: tuple[str, ...] = ()
 
 
 def _package_callables():
@@ -372,5 +372,6 @@ def test_every_public_callable_of_the_package_documents_every_argument():
               "autoland.sim.loop.run", "autoland.sim.result.RunResult.write",
               "autoland.campaign.runner.run_campaign", "autoland.campaign.store.ResultStore",
               "autoland.report.write_report", "autoland.report.stats.wilson_interval",
-              "autoland.flight.profile.load_profile", "autoland.vision.frame.CameraFrame"):
+              "autoland.flight.profile.load_profile", "autoland.vision.frame.CameraFrame",
+              "autoland.control.controller.LandingController.update"):
         assert q in checked, q

@@ -35,7 +35,25 @@ from autoland.nav.base import NavEstimate
 
 @dataclass(slots=True)
 class Commands:
-    """What the continuous channel commanded this tick (logged)."""
+    """What the continuous channel commanded this tick (logged).
+
+    Parameters
+    ----------
+    track_rad : float
+        Commanded ground track, runway frame [rad].
+    flight_path_rad : float
+        Commanded flight-path angle [rad].
+    speed_m_s : float
+        Commanded airspeed [m/s].
+    roll_rad : float
+        Commanded bank [rad].
+    load_factor : float
+        Commanded normal load factor [-].
+    pitch_rad : float
+        Commanded pitch attitude [rad].
+    heading_rad : float
+        Commanded heading, runway frame [rad].
+    """
 
     track_rad: float = 0.0
     flight_path_rad: float = 0.0
@@ -48,7 +66,17 @@ class Commands:
 
 @dataclass(slots=True)
 class Deviations:
-    """Position relative to the approach path [m]."""
+    """Position relative to the approach path [m].
+
+    Parameters
+    ----------
+    dy_m : float
+        Height above the glide path [m] (the paper's ΔY).
+    dz_m : float
+        Offset right of the centreline [m] (the paper's ΔZ).
+    wheel_height_m : float
+        Height of the main wheels above the runway [m].
+    """
 
     dy_m: float = 0.0
     dz_m: float = 0.0
@@ -232,7 +260,15 @@ class LandingController:
 
     # -- continuous channel -----------------------------------------------------------------
     def update(self, nav: NavEstimate, dt: float) -> Controls:
-        """One controller tick: mode logic, then the laws. Returns the control inputs."""
+        """One controller tick: mode logic, then the laws. Returns the control inputs.
+
+        Parameters
+        ----------
+        nav : NavEstimate
+            The navigator's estimate this tick.
+        dt : float
+            Controller time step [s].
+        """
         if self._pitch_cmd is None:
             self.trim_pitch_rad = nav.ypr_rad[1]
             self._pitch_cmd = nav.ypr_rad[1]

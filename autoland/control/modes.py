@@ -12,6 +12,18 @@ from dataclasses import dataclass, field
 
 @dataclass(frozen=True, slots=True)
 class Mode:
+    """One mode of the hierarchy.
+
+    Parameters
+    ----------
+    stage : str
+        Stage (a key of :data:`MODES`).
+    section : str
+        Section of the stage.
+    phase : str
+        Phase of the section.
+    """
+
     stage: str
     section: str
     phase: str
@@ -52,6 +64,18 @@ ALLOWED: set[Mode] = {
 
 @dataclass(frozen=True, slots=True)
 class Transition:
+    """One logged mode change.
+
+    Parameters
+    ----------
+    t_s : float
+        Time of the change [s].
+    mode : Mode
+        Mode entered.
+    guard : str
+        The guard that fired, in words.
+    """
+
     t_s: float
     mode: Mode
     guard: str
@@ -59,16 +83,44 @@ class Transition:
 
 @dataclass
 class ModeMachine:
-    """Holds the current mode and the log of every transition."""
+    """Holds the current mode and the log of every transition.
+
+    Parameters
+    ----------
+    mode : Mode
+        Current mode.
+    log : list of Transition
+        Every transition so far, in time order.
+    """
 
     mode: Mode = Mode("approach", "localiser", "capture")
     log: list[Transition] = field(default_factory=list)
 
     def start(self, t_s: float, mode: Mode | None = None) -> None:
+        """Begin the log at ``t_s`` in ``mode``.
+
+        Parameters
+        ----------
+        t_s : float
+            Start time [s].
+        mode : Mode, optional
+            First mode; the localiser capture by default.
+        """
         self.mode = mode or Mode("approach", "localiser", "capture")
         self.log = [Transition(t_s, self.mode, "start")]
 
     def transition(self, t_s: float, stage: str, section: str, phase: str, guard: str) -> None:
+        """Enter (stage, section, phase) because ``guard`` fired; a no-op if already there.
+
+        Parameters
+        ----------
+        t_s : float
+            Time [s].
+        stage, section, phase : str
+            The mode to enter (must be in the hierarchy, else ``ValueError``).
+        guard : str
+            The guard that fired, in words (logged).
+        """
         new = Mode(stage, section, phase)
         if new not in ALLOWED:
             raise ValueError(f"no mode {new}")
@@ -81,7 +133,13 @@ class ModeMachine:
         return self.mode.stage
 
     def entered(self, stage: str) -> float | None:
-        """Time the given stage was first entered, or None."""
+        """Time the given stage was first entered [s], or None.
+
+        Parameters
+        ----------
+        stage : str
+            Stage name.
+        """
         for tr in self.log:
             if tr.mode.stage == stage:
                 return tr.t_s
