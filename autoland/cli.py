@@ -26,6 +26,7 @@ _SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "pose": ("autoland.pose.cli", "cli"),
     "layout": ("autoland.layout.cli", "cli"),
     "sensor": ("autoland.sensor.cli", "cli"),
+    "platform": ("autoland.platform.cli", "cli"),
 }
 
 
