@@ -27,6 +27,7 @@ _SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "layout": ("autoland.layout.cli", "cli"),
     "sensor": ("autoland.sensor.cli", "cli"),
     "platform": ("autoland.platform.cli", "cli"),
+    "marker": ("autoland.marker.cli", "cli"),
 }
 
 

@@ -1,0 +1,251 @@
+"""Studies of the ring + triangle target: detection over the envelope, and seed 001's Tables
+II and III side by side.
+
+Accuracy study: static poses at the seed's heights (0.25, 0.5, 1 and 2 m), the camera tilted
+up to 10° about a random axis with any yaw. Each frame draws the error sources below; the
+renderer sees the true camera and target, the estimators the nominal ones:
+
+- calibration residual: focal length off by N(0, 0.3 %) (a checkerboard calibration of a
+  752×480 camera with a 0.1-0.3 px reprojection RMS; assumed);
+- lens distortion residual: k1 off by N(0, 0.005), k2 by N(0, 0.002) (assumed);
+- print error: the target's scale off by N(0, 0.2 %) (a laser print's scale; assumed);
+- mounting: the camera-to-body mount known to N(0, 0.5°) per axis, added to the attitude
+  error (assumed; the seed does not say how its ground truth was taken);
+- exposure and blur: the automatic exposure's fill U(0.5, 0.95), extra defocus U(0, 0.8) px,
+  hover vibration blur U(0, 2) px over the 10 ms exposure, a 0-30 % lighting gradient.
+
+(a) the seed's pipeline: contour pixels, ellipse fit, circle pose of the largest ring, yaw from
+the apex; (b) this project's: sub-pixel edges and the full 6-DOF refinement. Errors are mean
+absolute errors, as the seed's tables ("average ... error"): the target's centre in the camera
+frame (X, Y across the image, Z along the axis) and the attitude.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from autoland.marker.detect import DetectorSettings, detect
+from autoland.marker.pose import circle_pose, pose_errors, refine
+from autoland.marker.render import BLUEFOX_MLC200W, Conditions, look_down_pose, render
+from autoland.marker.target import Target
+
+SEED_TABLE_II_CM = {0.25: (0.13, 0.08, 0.35), 0.50: (0.42, 0.30, 1.94),
+                    1.00: (1.32, 1.49, 3.74), 2.00: (1.81, 1.98, 5.86)}
+SEED_TABLE_III_DEG = {"roll": 2.66, "pitch": 1.45, "yaw": 1.27}
+SOURCES = ("calibration", "distortion", "print", "mounting", "exposure")
+
+
+def envelope_frames(target: Target, n: int, seed: int, heights=(0.25, 3.0),
+                    tilt_deg: float = 15.0, shadow_depth: float = 0.5) -> Iterator[tuple]:
+    """Random frames over the detection envelope: (index, height, R, t, image).
+
+    Heights log-uniform between ``heights``, tilt up to ``tilt_deg`` about a random axis, any
+    yaw, the target's centre within 5 % of the height from the nadir, noise, half the target
+    in a shadow of ``shadow_depth``, a 0-50 % lighting gradient.
+
+    Parameters
+    ----------
+    target : Target
+        The target.
+    n : int
+        Frames.
+    seed : int
+        Random seed.
+    heights : (float, float)
+        Height range [m].
+    tilt_deg : float
+        Largest tilt [deg].
+    shadow_depth : float
+        Light in the shadow relative to outside [-].
+    """
+    rng = np.random.default_rng(seed)
+    for k in range(n):
+        h = float(np.exp(rng.uniform(np.log(heights[0]), np.log(heights[1]))))
+        r, t = look_down_pose(h, rng.uniform(0, tilt_deg), rng.uniform(0, 360),
+                              rng.uniform(-180, 180),
+                              offset_m=tuple(rng.uniform(-0.05, 0.05, 2) * h))
+        cond = Conditions(gradient=rng.uniform(0, 0.5), gradient_angle_deg=rng.uniform(0, 360),
+                          shadow_depth=shadow_depth, shadow_angle_deg=rng.uniform(0, 360))
+        yield k, h, r, t, render(target, r, t, cond, rng)
+
+
+def _scaled(target: Target, scale: float) -> Target:
+    pairs = tuple(replace(p, ring_outer_radius_m=p.ring_outer_radius_m * scale,
+                          ring_width_m=p.ring_width_m * scale,
+                          triangle_circumradius_m=p.triangle_circumradius_m * scale,
+                          triangle_stroke_m=p.triangle_stroke_m * scale) for p in target.pairs)
+    return replace(target, pairs=pairs, board_half_size_m=target.board_half_size_m * scale)
+
+
+@dataclass
+class AccuracyResult:
+    """Mean absolute errors per height and pipeline, and the seed's beside them.
+
+    Parameters
+    ----------
+    heights : tuple of float
+        Heights [m].
+    frames : int
+        Frames per height.
+    sources : tuple of str
+        Error sources drawn.
+    position_cm : dict
+        (pipeline, height) -> mean |X|, |Y|, |Z| errors [cm].
+    attitude_deg : dict
+        pipeline -> mean |roll|, |pitch|, |yaw| errors over all heights [deg].
+    crb_ratio : dict
+        height -> RMS/σ of X, Y, Z for the refined pipeline, σ from its covariance [-].
+    missed : dict
+        (pipeline, height) -> frames without a valid fix.
+    """
+
+    heights: tuple[float, ...]
+    frames: int
+    sources: tuple[str, ...]
+    position_cm: dict = field(default_factory=dict)
+    attitude_deg: dict = field(default_factory=dict)
+    crb_ratio: dict = field(default_factory=dict)
+    missed: dict = field(default_factory=dict)
+
+
+def accuracy_study(target: Target, frames: int, seed: int,
+                   sources: tuple[str, ...] = SOURCES,
+                   heights: tuple[float, ...] = tuple(SEED_TABLE_II_CM)) -> AccuracyResult:
+    """Run the accuracy study (module docstring) with the given error sources.
+
+    Parameters
+    ----------
+    target : Target
+        The nominal target.
+    frames : int
+        Frames per height.
+    seed : int
+        Random seed.
+    sources : tuple of str
+        Error sources to draw (of :data:`SOURCES`).
+    heights : tuple of float
+        Heights [m].
+    """
+    rng = np.random.default_rng(seed)
+    nominal = BLUEFOX_MLC200W
+    k = nominal.camera_matrix()
+    settings = {"seed": DetectorSettings(subpixel=False), "refined": DetectorSettings()}
+    errs: dict = {(p, h): [] for p in settings for h in heights}
+    sig: dict = {h: [] for h in heights}
+    out = AccuracyResult(heights=heights, frames=frames, sources=sources)
+    for h in heights:
+        for _ in range(frames):
+            cam = nominal
+            tgt = target
+            if "calibration" in sources:
+                cam = cam.replace(focal_length_m=nominal.focal_length_m
+                                  * (1 + rng.normal(0, 0.003)))
+            if "distortion" in sources:
+                k1, k2, p1, p2, k3 = nominal.distortion
+                cam = cam.replace(distortion=(k1 + rng.normal(0, 0.005),
+                                              k2 + rng.normal(0, 0.002), p1, p2, k3))
+            if "print" in sources:
+                tgt = _scaled(target, 1 + rng.normal(0, 0.002))
+            cond = Conditions()
+            if "exposure" in sources:
+                cond = Conditions(exposure_fill=rng.uniform(0.5, 0.95),
+                                  blur_sigma_px=rng.uniform(0, 0.8),
+                                  motion_px=rng.uniform(0, 2), gradient=rng.uniform(0, 0.3),
+                                  gradient_angle_deg=rng.uniform(0, 360))
+            mount = rng.normal(0, 0.5, 3) if "mounting" in sources else np.zeros(3)
+            r, t = look_down_pose(h, rng.uniform(0, 10), rng.uniform(0, 360),
+                                  rng.uniform(-180, 180))
+            img = render(tgt, r, t, cond, rng, camera=cam)
+            for name, s in settings.items():
+                det = detect(img, target, nominal, s)
+                fix = circle_pose(det, target, k)
+                if name == "refined":
+                    fix = refine(det, target, k, fix)
+                if not fix.valid:
+                    out.missed[(name, h)] = out.missed.get((name, h), 0) + 1
+                    continue
+                e = pose_errors(fix, r, t)
+                errs[(name, h)].append([e["x_m"], e["y_m"], e["z_m"],
+                                        e["roll_deg"] + mount[1], e["pitch_deg"] + mount[0],
+                                        e["yaw_deg"] + mount[2]])
+                if name == "refined" and fix.covariance is not None:
+                    sig[h].append(np.sqrt(np.diag(fix.covariance)[3:6]))
+    for (name, h), rows in errs.items():
+        a = np.abs(np.array(rows)) if rows else np.full((1, 6), np.nan)
+        out.position_cm[(name, h)] = tuple(100 * a[:, :3].mean(axis=0))
+    for name in settings:
+        rows = [r for h in heights for r in errs[(name, h)]]
+        a = np.abs(np.array(rows)) if rows else np.full((1, 6), np.nan)
+        out.attitude_deg[name] = tuple(a[:, 3:].mean(axis=0))
+    for h in heights:
+        rows = np.array(errs[("refined", h)])
+        if len(rows) and sig[h]:
+            rms = np.sqrt(np.mean(rows[:, :3] ** 2, axis=0))
+            crb = np.sqrt(np.mean(np.array(sig[h]) ** 2, axis=0))
+            out.crb_ratio[h] = tuple(rms / crb)
+    return out
+
+
+def study_table(full: AccuracyResult, single: dict[str, AccuracyResult]) -> str:
+    """Tables II and III side by side: seed, (a) seed's pipeline, (b) refined, the dominant
+    error source of (a) per row, and the refined pipeline's RMS/σ.
+
+    Parameters
+    ----------
+    full : AccuracyResult
+        With every error source.
+    single : dict
+        Source name -> result with that source alone (for the dominant source).
+    """
+    lines = [f"Seed 001 Tables II-III side by side ({full.frames} frames per height, error "
+             f"sources: {', '.join(full.sources)})",
+             "Table II: mean |error| of the target's position in the camera frame [cm]",
+             f"{'height':>7} | {'seed X/Y/Z':>17} | {'(a) seed pipeline':>17} | "
+             f"{'(b) refined':>17} | {'(a)/seed':>15} | {'(b)/seed':>15} | dominant (a) | "
+             f"{'(b) RMS/sigma':>15}"]
+    for h in full.heights:
+        s = np.array(SEED_TABLE_II_CM[h])
+        a = np.array(full.position_cm[("seed", h)])
+        b = np.array(full.position_cm[("refined", h)])
+        dom = max(single, key=lambda n: np.nansum(single[n].position_cm[("seed", h)])) \
+            if single else "-"
+        crb = full.crb_ratio.get(h, (np.nan,) * 3)
+        f3 = "/".join(f"{v:.2f}" for v in s), "/".join(f"{v:.2f}" for v in a), \
+            "/".join(f"{v:.2f}" for v in b)
+        lines.append(f"{h * 100:5.0f}cm | {f3[0]:>17} | {f3[1]:>17} | {f3[2]:>17} | "
+                     f"{'/'.join(f'{v:.2f}' for v in a / s):>15} | "
+                     f"{'/'.join(f'{v:.2f}' for v in b / s):>15} | {dom:>12} | "
+                     f"{'/'.join(f'{v:.2f}' for v in crb):>15}")
+    lines.append("Table III: mean |error| of the attitude over all heights [deg]")
+    lines.append(f"{'angle':>7} | {'seed':>6} | {'(a)':>6} | {'(b)':>6} | {'(a)/seed':>8} | "
+                 f"{'(b)/seed':>8} | dominant (a)")
+    for i, name in enumerate(("roll", "pitch", "yaw")):
+        s = SEED_TABLE_III_DEG[name]
+        a = full.attitude_deg["seed"][i]
+        b = full.attitude_deg["refined"][i]
+        dom = max(single, key=lambda n: single[n].attitude_deg["seed"][i]) if single else "-"
+        lines.append(f"{name:>7} | {s:6.2f} | {a:6.2f} | {b:6.2f} | {a / s:8.2f} | "
+                     f"{b / s:8.2f} | {dom:>12}")
+    missed = {f"{p} {h:g} m": n for (p, h), n in sorted(full.missed.items())}
+    lines.append(f"frames without a valid fix: {missed or 'none'}")
+    return "\n".join(lines)
+
+
+def write_study(text: str, out_dir: Path) -> list[Path]:
+    """Write ``study.txt`` into ``out_dir``.
+
+    Parameters
+    ----------
+    text : str
+        The table.
+    out_dir : Path
+        Output directory (created).
+    """
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / "study.txt"
+    path.write_text(text + "\n")
+    return [path]
