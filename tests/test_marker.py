@@ -220,3 +220,29 @@ def test_accuracy_study_runs_and_the_refinement_is_no_worse():
     res.heights = (0.5,)
     text = study_table(res, {})
     assert "50cm" in text and all(n in text for n in ("roll", "pitch", "yaw"))
+
+
+def test_the_aruco_peer_renders_and_is_found_on_the_same_frame():
+    """The peer board prints the 4×4 id-0 marker as wide as the outer ring; at 1 m both are
+    found with a pose within 2 cm; at 0.25 m the 36 cm marker overflows the field (0.40 ×
+    0.26 m) and only the ring target's inner pair is found."""
+    from autoland.marker.aruco import ArucoBoard, aruco_detector, aruco_pose
+    from autoland.marker.pose import pose_errors, refine
+
+    board = ArucoBoard.like(TARGET)
+    assert board.side_m == pytest.approx(0.36)
+    assert board.cells.shape == (6, 6) and board.cells[0].all() and board.cells[:, 0].all()
+    found = {}
+    for h in (1.0, 0.25):
+        r, t = look_down_pose(h, 8.0, 20.0, 35.0)
+        cond = Conditions(gradient=0.2)
+        ring = refine(detect(render(TARGET, r, t, cond, np.random.default_rng(1)), TARGET, CAM),
+                      TARGET, CAM.camera_matrix())
+        aruco = aruco_pose(render(board, r, t, cond, np.random.default_rng(1)), board, CAM,
+                           aruco_detector())
+        found[h] = (ring.valid, aruco.valid)
+        for fix in (ring, aruco):
+            if fix.valid:
+                e = pose_errors(fix, r, t)
+                assert max(abs(e["x_m"]), abs(e["y_m"]), abs(e["z_m"])) < 0.02
+    assert found == {1.0: (True, True), 0.25: (True, False)}

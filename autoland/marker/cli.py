@@ -112,3 +112,28 @@ def study_cmd(target_name: str, frames: int, seed: int, out_dir: Path) -> None:
     click.echo(text)
     for p in paths:
         click.echo(f"wrote {p}")
+
+
+@cli.command("peer")
+@click.option("--target", "target_name", default="seed-001", show_default=True,
+              help="Target preset name or TOML file.")
+@click.option("--frames", type=click.IntRange(min=1, max=100000), default=20,
+              show_default=True, help="Frames per height.")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Random seed.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              required=True, help="Output directory (peer.txt).")
+def peer_cmd(target_name: str, frames: int, seed: int, out_dir: Path) -> None:
+    """The ring target against an ArUco marker of the same printed size on the same frames:
+    detection by height, pose errors, time per frame."""
+    from autoland.marker import study
+
+    target = _target(target_name, "--target")
+    res = study.peer_study(target, frames, seed)
+    text = study.peer_table(res, target)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        (out_dir / "peer.txt").write_text(text + "\n")
+    except OSError as exc:
+        raise click.BadParameter(f"cannot write to {out_dir}: {exc}", param_hint="--out") from None
+    click.echo(text)
+    click.echo(f"wrote {out_dir / 'peer.txt'}")

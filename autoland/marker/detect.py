@@ -353,6 +353,34 @@ def _apex_first(f: _Frame, tri: NDArray, inner_ell: tuple, size_in: float):
     return np.array([a, b1, b2] if cross < 0 else [a, b2, b1])
 
 
+def _refit_vertices(verts: FloatArray, edge: FloatArray) -> FloatArray:
+    """Triangle vertices (apex first) refitted on sub-pixel edge points: each side's line
+    through the points near its middle 70 %, and the lines intersected."""
+    lines = []
+    for k in range(3):
+        a, b = verts[k], verts[(k + 1) % 3]
+        d = b - a
+        length = np.linalg.norm(d)
+        u = d / length
+        rel = edge - a
+        s = rel @ u / length
+        off = np.abs(rel @ np.array([-u[1], u[0]]))
+        sel = (s > 0.15) & (s < 0.85) & (off < 1.5)
+        if sel.sum() < 4:
+            return verts
+        vx, vy, x0, y0 = cv2.fitLine(edge[sel].astype(np.float32), cv2.DIST_L2, 0, 0.01,
+                                     0.01).ravel()
+        lines.append((np.array([x0, y0], float), np.array([vx, vy], float)))
+    out = np.empty_like(verts)
+    for k in range(3):
+        (p1, d1), (p2, d2) = lines[k - 1], lines[k]
+        m = np.array([d1, -d2]).T
+        if abs(np.linalg.det(m)) < 1e-9:
+            return verts
+        out[k] = p1 + np.linalg.solve(m, p2 - p1)[0] * d1
+    return out
+
+
 def _final_edges(f: _Frame, i: int, tri: NDArray):
     """Edge points (sub-pixel when asked) and ellipses of a kept pair, or a reason."""
     ring = f.contours[f.hier[i][3]].reshape(-1, 2)
@@ -404,6 +432,8 @@ def _candidate(f: _Frame, i: int) -> PairDetection | str | None:
     if isinstance(edges, str):
         return edges
     outer_ell, inner_ell, outer, inner, tri_edge = edges
+    if f.settings.subpixel:
+        verts = _refit_vertices(verts, tri_edge)
     return PairDetection(index=index, outer_ellipse=outer_ell, inner_ellipse=inner_ell,
                          outer_edge_px=outer, inner_edge_px=inner, triangle_px=verts,
                          triangle_edge_px=tri_edge)

@@ -154,8 +154,8 @@ def circle_candidates(conic_px: FloatArray, k: FloatArray, radius_m: float
 
 def _ray_plane(uv_px: FloatArray, k: FloatArray, normal: FloatArray, centre: FloatArray
                ) -> FloatArray:
-    rays = np.c_[(uv_px[:, 0] - k[0, 2]) / k[0, 0], (uv_px[:, 1] - k[1, 2]) / k[1, 1],
-                 np.ones(len(uv_px))]
+    rays = np.column_stack([(uv_px[:, 0] - k[0, 2]) / k[0, 0],
+                            (uv_px[:, 1] - k[1, 2]) / k[1, 1], np.ones(len(uv_px))])
     s = (normal @ centre) / (rays @ normal)
     return rays * s[:, None]
 
@@ -173,7 +173,8 @@ def _pose_from_plane(normal: FloatArray, centre: FloatArray, apex_px: FloatArray
 
 def _project(r: FloatArray, t: FloatArray, xy_m: FloatArray, k: FloatArray) -> FloatArray:
     p = xy_m @ r[:, :2].T + t
-    return np.c_[k[0, 0] * p[:, 0] / p[:, 2] + k[0, 2], k[1, 1] * p[:, 1] / p[:, 2] + k[1, 2]]
+    return np.column_stack([k[0, 0] * p[:, 0] / p[:, 2] + k[0, 2],
+                            k[1, 1] * p[:, 1] / p[:, 2] + k[1, 2]])
 
 
 def circle_pose(det: Detection, target: Target, k: FloatArray) -> MarkerFix:
@@ -224,7 +225,7 @@ class _Edges:
     pair: NDArray           # pair index
 
 
-def _edges(det: Detection, target: Target, max_per_edge: int = 400) -> _Edges:
+def _edges(det: Detection, target: Target, max_per_edge: int = 200) -> _Edges:
     uv, kind, radius, outward, pair = [], [], [], [], []
 
     def take(points: FloatArray) -> FloatArray:
@@ -331,8 +332,10 @@ def refine(det: Detection, target: Target, k: FloatArray, start: MarkerFix | Non
             if new @ new > res @ res:
                 converged = True
                 break
+        gain = (res @ res - new @ new) / max(res @ res, 1e-30)
         x, res = trial, new
-        if np.all(np.abs(delta[:6]) < np.r_[1e-7, 1e-7, 1e-7, 1e-7, 1e-7, 1e-7]):
+        # converged: steps below 1e-6 rad and 1e-6 m, or the cost no longer falling
+        if np.all(np.abs(delta[:6]) < 1e-6) or gain < 1e-6:
             converged = True
             break
     r, _ = cv2.Rodrigues(x[:3])

@@ -249,3 +249,123 @@ def write_study(text: str, out_dir: Path) -> list[Path]:
     path = out_dir / "study.txt"
     path.write_text(text + "\n")
     return [path]
+
+
+PEER_HEIGHTS_M = (0.25, 0.5, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0)
+
+
+@dataclass
+class PeerResult:
+    """The ring target and its ArUco peer on the same poses, noise draws and lighting.
+
+    Parameters
+    ----------
+    heights : tuple of float
+        Heights [m].
+    frames : int
+        Frames per height.
+    detected : dict
+        (name, height) -> frames with a valid fix.
+    position_cm : dict
+        (name, height) -> mean |X|, |Y|, |Z| [cm] over the valid fixes.
+    attitude_deg : dict
+        (name, height) -> mean |roll|, |pitch|, |yaw| [deg].
+    time_ms : dict
+        name -> median and 90th percentile detection + pose time per frame [ms].
+    """
+
+    heights: tuple[float, ...]
+    frames: int
+    detected: dict = field(default_factory=dict)
+    position_cm: dict = field(default_factory=dict)
+    attitude_deg: dict = field(default_factory=dict)
+    time_ms: dict = field(default_factory=dict)
+
+
+def peer_study(target: Target, frames: int, seed: int,
+               heights: tuple[float, ...] = PEER_HEIGHTS_M) -> PeerResult:
+    """Ring target (detector + refined pose) against an ArUco marker as wide as its outer
+    ring (``cv2.aruco`` + IPPE), on the same poses, noise seeds and lighting: tilt up to 15°,
+    any yaw, half the target in a 50 % shadow, a 0-50 % gradient.
+
+    Parameters
+    ----------
+    target : Target
+        The ring target.
+    frames : int
+        Frames per height.
+    seed : int
+        Random seed.
+    heights : tuple of float
+        Heights [m].
+    """
+    import time
+
+    from autoland.marker.aruco import ArucoBoard, aruco_detector, aruco_pose
+
+    cam = BLUEFOX_MLC200W
+    k = cam.camera_matrix()
+    board = ArucoBoard.like(target)
+    aruco = aruco_detector()
+    res = PeerResult(heights=heights, frames=frames)
+    times: dict = {"ring": [], "aruco": []}
+    for hi, h in enumerate(heights):
+        errs: dict = {"ring": [], "aruco": []}
+        for j in range(frames):
+            ss = np.random.SeedSequence(seed, spawn_key=(hi, j))
+            g = np.random.default_rng(ss)
+            r, t = look_down_pose(h, g.uniform(0, 15), g.uniform(0, 360), g.uniform(-180, 180))
+            cond = Conditions(gradient=g.uniform(0, 0.5), gradient_angle_deg=g.uniform(0, 360),
+                              shadow_depth=0.5, shadow_angle_deg=g.uniform(0, 360))
+            frame_seed = g.integers(2 ** 32)
+            for name, printed in (("ring", target), ("aruco", board)):
+                img = render(printed, r, t, cond, np.random.default_rng(frame_seed))
+                t0 = time.perf_counter()
+                if name == "ring":
+                    fix = refine(detect(img, target, cam), target, k)
+                else:
+                    fix = aruco_pose(img, board, cam, aruco)
+                times[name].append(time.perf_counter() - t0)
+                if fix.valid:
+                    e = pose_errors(fix, r, t)
+                    errs[name].append([e["x_m"], e["y_m"], e["z_m"], e["roll_deg"],
+                                       e["pitch_deg"], e["yaw_deg"]])
+        for name, rows in errs.items():
+            res.detected[(name, h)] = len(rows)
+            a = np.abs(np.array(rows)) if rows else np.full((1, 6), np.nan)
+            res.position_cm[(name, h)] = tuple(100 * a[:, :3].mean(axis=0))
+            res.attitude_deg[(name, h)] = tuple(a[:, 3:].mean(axis=0))
+    for name, tt in times.items():
+        ms = 1000 * np.array(tt)
+        res.time_ms[name] = (float(np.median(ms)), float(np.percentile(ms, 90)))
+    return res
+
+
+def peer_table(res: PeerResult, target: Target) -> str:
+    """The peer comparison as text.
+
+    Parameters
+    ----------
+    res : PeerResult
+        The comparison.
+    target : Target
+        The ring target (for its size).
+    """
+    side = 200 * target.pairs[0].ring_outer_radius_m
+    lines = [f"Ring target against a {side:.0f} cm ArUco 4x4 marker, same poses, noise and "
+             f"lighting ({res.frames} frames per height)",
+             f"{'height':>7} | {'ring found':>10} | {'aruco found':>11} | "
+             f"{'ring X/Y/Z [cm]':>17} | {'aruco X/Y/Z [cm]':>17} | "
+             f"{'ring r/p/y [deg]':>17} | {'aruco r/p/y [deg]':>17}"]
+    for h in res.heights:
+        def fmt(v):
+            return "/".join("-" if not np.isfinite(x) else f"{x:.2f}" for x in v)
+        lines.append(
+            f"{h:6.2f}m | {res.detected[('ring', h)]:>4}/{res.frames:<5} | "
+            f"{res.detected[('aruco', h)]:>5}/{res.frames:<5} | "
+            f"{fmt(res.position_cm[('ring', h)]):>17} | {fmt(res.position_cm[('aruco', h)]):>17} | "
+            f"{fmt(res.attitude_deg[('ring', h)]):>17} | {fmt(res.attitude_deg[('aruco', h)]):>17}")
+    for name, (med, p90) in res.time_ms.items():
+        what = "detector + refined pose" if name == "ring" else "cv2.aruco detectMarkers + IPPE"
+        lines.append(f"{name} time per frame ({what}): median {med:.1f} ms, 90th pct {p90:.1f} ms")
+    return "\n".join(lines)

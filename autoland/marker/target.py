@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 import tomllib
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -95,7 +96,7 @@ class Pair:
         rho = self.triangle_circumradius_m
         return min(rho * math.sin(th / 2), rho * math.cos(th))
 
-    @property
+    @cached_property
     def triangle_halfplanes(self) -> tuple[FloatArray, FloatArray]:
         """Outward unit normals (3, 2) and offsets (3,) of the edges: inside is n·p ≤ d [m]."""
         v = self.triangle_vertices_m
