@@ -467,8 +467,10 @@ def detect(image: NDArray[np.uint8], target: Target, camera: Camera,
                area_ratios=np.array([p.triangle_area_m2 / (np.pi * p.ring_inner_radius_m ** 2)
                                      for p in target.pairs]))
     found: dict[int, PairDetection] = {}
-    for i in range(len(contours)):
-        result = _candidate(f, i)
+    hier = hierarchy[0]
+    # the seed's first filter, on the whole hierarchy at once: a parent and a child
+    for i in np.flatnonzero((hier[:, 2] >= 0) & (hier[:, 3] >= 0)):
+        result = _candidate(f, int(i))
         if result is None:
             continue
         out.candidates += 1
