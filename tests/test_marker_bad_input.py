@@ -95,3 +95,12 @@ def test_bad_render_options_exit_2_with_one_line(argv, tmp_path, capsys):
                             capsys)
     assert code == 2 and len(lines) == 1 and argv[0] in lines[0] and "Traceback" not in err
     assert not (tmp_path / "f.png").exists()
+
+
+@pytest.mark.parametrize("command", ["study", "peer"])
+@pytest.mark.parametrize("argv", [["--frames", "0"], ["--frames", "x"], ["--seed", "-1"],
+                                  ["--target", "no-such-target"]])
+def test_bad_study_options_exit_2_with_one_line(command, argv, tmp_path, capsys):
+    code, lines, err = _run(["marker", command, "--out", str(tmp_path / "o"), *argv], capsys)
+    assert code == 2 and len(lines) == 1 and argv[0] in lines[0] and "Traceback" not in err
+    assert not (tmp_path / "o").exists()
