@@ -15,7 +15,9 @@
    clearly sharper than the other two: the unique apex. The ring ratio tells the pairs
    apart.
 5. The edges of the pairs kept are moved to sub-pixel positions (:func:`subpixel_edges`) for
-   the final ellipse fits and the pose (``subpixel``; the seed fits the contour pixels).
+   the final ellipse fits and the pose (``subpixel``; the seed fits the contour pixels), the
+   triangle's vertices refitted on them, and each vertex must lie on the design's circle about
+   the ring's centre (its elliptic radius about the hole's ellipse).
 """
 
 from __future__ import annotations
@@ -57,6 +59,10 @@ class DetectorSettings:
     min_triangle_px : float
         Smallest triangle kept, as the mean distance of its vertices from their centroid
         [px]: below it the vertex angles are too noisy to tell the apex.
+    vertex_tolerance : float
+        Largest relative difference of each triangle vertex's elliptic radius about the
+        ring's hole from the design's circumradius / hole radius [-] (checked with
+        ``subpixel`` only).
     subpixel : bool
         Move the kept pairs' edges to sub-pixel positions before the final ellipse fits (the
         seed's pipeline fits the contour pixels: False).
@@ -70,6 +76,7 @@ class DetectorSettings:
     area_tolerance: float = 0.35
     apex_margin_deg: float = 5.0
     min_triangle_px: float = 9.0
+    vertex_tolerance: float = 0.12
     subpixel: bool = True
 
 
@@ -331,6 +338,16 @@ def _rings(f: _Frame, i: int, tri_area: float, hole_area: float):
     return index, inner_ell, size_in
 
 
+def _elliptic_radius(points: FloatArray, ellipse: tuple) -> FloatArray:
+    """Normalised elliptic radius ρ of points about an OpenCV ellipse (1 on it) [-]."""
+    (cx, cy), (ax1, ax2), ang = ellipse
+    a = np.radians(ang)
+    d = np.asarray(points, float) - [cx, cy]
+    x = d[:, 0] * np.cos(a) + d[:, 1] * np.sin(a)
+    y = -d[:, 0] * np.sin(a) + d[:, 1] * np.cos(a)
+    return np.sqrt((x / (ax1 / 2)) ** 2 + (y / (ax2 / 2)) ** 2)
+
+
 def _apex_first(f: _Frame, tri: NDArray, inner_ell: tuple, size_in: float):
     """Triangle vertices, apex first then the base in the target file's order, or a reason."""
     s = f.settings
@@ -345,6 +362,7 @@ def _apex_first(f: _Frame, tri: NDArray, inner_ell: tuple, size_in: float):
         return "apex"
     if np.linalg.norm(verts.mean(axis=0) - np.array(inner_ell[0])) > 0.5 * size_in:
         return "triangle centre"
+
     a, b1, b2 = verts[apex], verts[(apex + 1) % 3], verts[(apex + 2) % 3]
     # base order as in the target file: +x then −x in the marker frame. Seen from above
     # (camera looking at the print's front), apex→b(+x)→b(−x) runs counter-clockwise in the
@@ -434,6 +452,15 @@ def _candidate(f: _Frame, i: int) -> PairDetection | str | None:
     outer_ell, inner_ell, outer, inner, tri_edge = edges
     if f.settings.subpixel:
         verts = _refit_vertices(verts, tri_edge)
+    # The vertices lie on a circle concentric with the ring: in the frame where the hole's
+    # ellipse is the unit circle (an affine view of the ring's plane) they sit at the design's
+    # circumradius / hole radius, each within the tolerance.
+    # (With sub-pixel edges only: the contour pixels' vertices are too rough for it.)
+    pair = f.target.pairs[index]
+    want = pair.triangle_circumradius_m / pair.ring_inner_radius_m
+    if f.settings.subpixel and np.any(np.abs(_elliptic_radius(verts, inner_ell) / want - 1)
+                                      > f.settings.vertex_tolerance):
+        return "vertex radius"
     return PairDetection(index=index, outer_ellipse=outer_ell, inner_ellipse=inner_ell,
                          outer_edge_px=outer, inner_edge_px=inner, triangle_px=verts,
                          triangle_edge_px=tri_edge)
