@@ -7,10 +7,12 @@ touchdown box fails these tests.
 
 import math
 
+import numpy as np
 import pytest
 
 from autoland.flight import ApproachStart, Runway, load_profile
 from autoland.sim import Scenario, run
+from autoland.sim.recorder import STAGES
 
 AIRCRAFT = ["autoland-uav", "c172x"]
 
@@ -67,3 +69,41 @@ def test_same_seed_same_run_with_noisy_navigation():
     assert [a.summary[k] for k in keys] == [b.summary[k] for k in keys]
     assert [a.summary[k] for k in keys] != [c.summary[k] for k in keys]
     assert a.success, a.reason
+
+
+def _decrab_lead_s(summary):
+    """Seconds from the decrab's start to main-gear contact, and the decrab's guard."""
+    decrab = next(st for st in summary["stages"] if st["phase"] == "decrab")
+    contact = next(st for st in summary["stages"] if st["guard"] == "main-gear-contact")
+    return contact["t_s"] - decrab["t_s"], decrab["guard"]
+
+
+def test_decrab_starts_by_the_crab_it_must_kick_out():
+    """The UAV's decrab starts when the flare law's time to go falls to a base time plus the
+    time to yaw its crab out at the profile's kick rate: a gust-sized crab (2 m/s across, below
+    the crosswind threshold, so the calm criteria apply) is kicked out late, and a steady
+    crosswind's (6 m/s) early, with its wider roll limit in use."""
+    profile = load_profile("autoland-uav")
+    g, v = profile.gains, profile.approach.speed_m_s
+    assert "decrab_time_s" in g and "flare_roll_limit_crosswind_rad" in g
+    lead, kick = {}, {}
+    for wind in (2.0, 6.0):
+        r = _fly("autoland-uav", wind_speed=wind)
+        assert r.summary["within_performance"], (wind, r.summary["performance_failed"])
+        lead[wind], guard = _decrab_lead_s(r.summary)
+        assert guard.startswith("decrab-time"), guard
+        crab = math.atan2(wind, v)
+        residual = max(g["decrab_residual_max_rad"], g["decrab_residual_crosswind_fraction"] * crab)
+        kick[wind] = crab - residual
+        if wind == 6.0:
+            # The wing-low bank holding the 6 m/s crosswind's sideslip goes past the calm
+            # flare limit, inside the crosswind bank criterion.
+            flare = r.series["stage"] == STAGES.index("landing")
+            bank = np.abs(np.radians(r.series["roll_deg"][flare]))
+            assert bank.max() > g["flare_roll_limit_rad"]
+            assert bank.max() <= profile.performance.crosswind_max_abs_bank_rad
+    schedule_s = (kick[6.0] - kick[2.0]) / g["decrab_kick_rate_rad_s"]
+    # The law's time to go is that of the exponential flare, which the flown flare does not
+    # follow exactly (flare_time_factor 0.92, the pitch floor): at least half the schedule's
+    # difference must show in the flown leads.
+    assert lead[6.0] - lead[2.0] >= 0.5 * schedule_s, (lead, schedule_s)

@@ -216,10 +216,11 @@ class LandingController:
                 if nav.position_m[0] > ap.aim_point_x_m + g["float_limit_m"] and not main:
                     self._go_around(t, f"floated past X = {nav.position_m[0]:.0f} m")
                     return
-                if m.mode.phase == "flare" and h <= ap.decrab_height_m:
+                guard = self._decrab_due(nav, h) if m.mode.phase == "flare" else ""
+                if guard:
                     self._crab0 = wrap(nav.ypr_rad[0] - nav.track_rad)
                     self._yaw_decrab0 = nav.ypr_rad[0]
-                    m.transition(t, "landing", "flare", "decrab", "decrab-height")
+                    m.transition(t, "landing", "flare", "decrab", guard)
                 if main:
                     self.touchdown_t_s = t
                     m.transition(t, "landing", "touchdown", "derotate", "main-gear-contact")
@@ -232,6 +233,35 @@ class LandingController:
             return
         if stage == "rollout" and nav.ground_speed_m_s < g["stop_speed_m_s"]:
             m.transition(t, "rollout", "centreline", "stopped", "stopped")
+
+    def _decrab_due(self, nav: NavEstimate, wheel_height_m: float) -> str:
+        """The guard that starts the decrab now, or "" if it is not due.
+
+        At the profile's decrab height; or, with ``decrab_time_s``, when the flare law's time
+        to touchdown falls to the time the kick needs: a base time plus the time to yaw the
+        crab out at the kick's rate. The sideslip left after the kick drifts the aircraft
+        downwind, so a gust's small crab is kicked out late and a steady crosswind's large
+        one early.
+
+        Parameters
+        ----------
+        nav : NavEstimate
+            The navigator's estimate this tick.
+        wheel_height_m : float
+            Main-wheel height above the runway [m].
+        """
+        g, ap = self.g, self.profile.approach
+        if "decrab_time_s" not in g:
+            return "decrab-height" if wheel_height_m <= ap.decrab_height_m else ""
+        crab = abs(wrap(nav.ypr_rad[0] - nav.track_rad))
+        kick = max(crab - self._decrab_residual_max(nav.airspeed_m_s), 0.0)
+        needed_s = g["decrab_time_s"] + kick / g.get("decrab_kick_rate_rad_s", math.inf)
+        # The exponential law's time from height h to the ground: tau ln((h + s tau)/(s tau)).
+        s_tau = ap.touchdown_sink_m_s * self.flare_tau_s
+        to_go_s = self.flare_tau_s * math.log((max(wheel_height_m, 0.0) + s_tau) / s_tau)
+        if to_go_s > needed_s:
+            return ""
+        return f"decrab-time: {to_go_s:.1f} s to go, {needed_s:.1f} s to kick {kick:.2f} rad"
 
     def _gate_failure(self, nav: NavEstimate) -> str:
         g = self.g
@@ -314,7 +344,7 @@ class LandingController:
                 else self._gust_margin(v, dt)
             )
             if mode.stage == "landing":
-                roll_limit = g["flare_roll_limit_rad"]
+                roll_limit = self._flare_roll_limit(v)
                 # The law is read at the height the wheels will have one path lag ahead: the
                 # attitude-to-path response trails the command, and without the lead the sink
                 # arrives late and the touchdown is harder than the law's target.
@@ -421,18 +451,14 @@ class LandingController:
             raw = self.speed_pi.update(flare_speed - v, dt)
             throttle = self.throttle_limiter.update(clamp(raw, 0.0, 1.0), dt)
             if self._airbrakes_usable(v):
-                speedbrake = clamp(
-                    g["k_flare_airbrake_per_rad"] * (gamma - cmd.flight_path_rad), 0.0, 1.0
-                )
+                speedbrake = self._flare_airbrake(gamma - cmd.flight_path_rad)
         elif mode.stage == "landing":
             throttle = self.throttle_limiter.update(0.0, dt)
             self.speed_pi.integral = throttle
             if self._airbrakes_usable(v):
                 # Float: the path is shallower than the flare law asks (an updraft, or speed
                 # left over from the approach); the plates shed lift and speed together.
-                speedbrake = clamp(
-                    g["k_flare_airbrake_per_rad"] * (gamma - cmd.flight_path_rad), 0.0, 1.0
-                )
+                speedbrake = self._flare_airbrake(gamma - cmd.flight_path_rad)
         elif mode.stage == "go-around":
             throttle = self.throttle_limiter.update(1.0, dt * 3.0)
         else:
@@ -451,10 +477,7 @@ class LandingController:
             beta_max = g["decrab_max_sideslip_rad"]
             # In a steady crosswind part of its crab may stay (the crosswind crab figure is
             # wider), which keeps the wing-low bank small; the gusts' share is kicked out.
-            residual_max = max(
-                g.get("decrab_residual_max_rad", 0.0),
-                g.get("decrab_residual_crosswind_fraction", 0.0) * abs(self._crab_mean),
-            )
+            residual_max = self._decrab_residual_max(v)
             residual = clamp(self._crab0, -residual_max, residual_max)
             heading_cmd = clamp(residual, self._crab0 - beta_max, self._crab0 + beta_max)
             cmd.heading_rad = heading_cmd
@@ -467,6 +490,65 @@ class LandingController:
         return self._out(
             aileron, elevator, rudder, throttle, flaps, 0.0, 0.0, speedbrake=speedbrake
         )
+
+    def _flare_roll_limit(self, airspeed_m_s: float) -> float:
+        """Roll limit in the flare [rad]: the profile's, widened in a steady crosswind.
+
+        In a steady crosswind the wing-low bank that holds the decrab's sideslip outgrows the
+        calm-air limit, and the crosswind bank criterion is wider; the crosswind is estimated
+        from the crab's slow mean, and the limit moves to ``flare_roll_limit_crosswind_rad``
+        between half and all of the criteria's crosswind threshold.
+
+        Parameters
+        ----------
+        airspeed_m_s : float
+            True airspeed [m/s].
+        """
+        g = self.g
+        limit = g["flare_roll_limit_rad"]
+        if "flare_roll_limit_crosswind_rad" not in g:
+            return limit
+        share = self._crosswind_share(airspeed_m_s)
+        return limit + share * (g["flare_roll_limit_crosswind_rad"] - limit)
+
+    def _crosswind_share(self, airspeed_m_s: float) -> float:
+        """How far the steady crosswind, estimated from the crab's slow mean, is into the
+        crosswind criteria: 0 below half their threshold, 1 from the threshold up."""
+        threshold = self.profile.performance.crosswind_from_m_s
+        crosswind = airspeed_m_s * abs(math.sin(self._crab_mean))
+        return clamp(2.0 * crosswind / threshold - 1.0, 0.0, 1.0)
+
+    def _decrab_residual_max(self, airspeed_m_s: float) -> float:
+        """Largest crab the decrab leaves [rad]: the profile's residual, or in a steady
+        crosswind its share of the crab's slow mean (the crosswind crab criterion is wider).
+        With ``decrab_residual_crosswind_scheduled`` the share applies only as far as the
+        crosswind is into the crosswind criteria, whose crab figure allows it.
+
+        Parameters
+        ----------
+        airspeed_m_s : float
+            True airspeed [m/s].
+        """
+        g = self.g
+        share = (
+            self._crosswind_share(airspeed_m_s)
+            if g.get("decrab_residual_crosswind_scheduled", 0.0)
+            else 1.0
+        )
+        return max(
+            g.get("decrab_residual_max_rad", 0.0),
+            share * g.get("decrab_residual_crosswind_fraction", 0.0) * abs(self._crab_mean),
+        )
+
+    def _flare_airbrake(self, path_above_law_rad: float) -> float:
+        """Airbrake travel in the flare: the plates open as the path rises above the law's.
+
+        Parameters
+        ----------
+        path_above_law_rad : float
+            Flight-path angle minus the flare law's commanded angle [rad].
+        """
+        return clamp(self.g["k_flare_airbrake_per_rad"] * path_above_law_rad, 0.0, 1.0)
 
     def _airbrakes_usable(self, airspeed_m_s: float) -> bool:
         """Airbrakes fitted, and fast enough that the lift they shed leaves a stall margin."""
