@@ -78,3 +78,42 @@ def test_impossible_starts_are_clear_errors(c172):
         c172.reset(ApproachStart(distance_m=2000.0, airspeed_m_s=10.0))
     with pytest.raises(ValueError, match="too low"):
         c172.reset(ApproachStart(distance_m=2000.0, height_m=2.0))
+
+
+def test_cached_property_nodes_read_and_write_what_string_access_does(c172):
+    # The per-step path goes through cached property nodes; string-keyed access to the same
+    # properties is the reference. Exact equality: both reach the same node's double.
+    from autoland.flight.state import Controls
+
+    state0 = c172.reset(ApproachStart(distance_m=1500.0), (2.0, 0.5, -3.0))
+    c172.apply(Controls(aileron_inner=0.2, aileron_outer=0.1, elevator=-0.3, rudder=0.4,
+                        throttle=0.6, flaps=0.5, brake_left=0.1, brake_right=0.2, steer=-0.5))
+    c172.set_gust((1.5, -0.7, 2.5), (0.01, -0.02, 0.03))
+    c172.step(30)
+    f, sg = c172._fdm, c172.profile.signs
+    c, s = math.cos(c172.runway.heading_rad), math.sin(c172.runway.heading_rad)
+    assert f["atmosphere/gust-north-fps"] == (1.5 * c - 2.5 * s) / FT
+    assert f["atmosphere/gust-east-fps"] == (1.5 * s + 2.5 * c) / FT
+    assert f["atmosphere/gust-down-fps"] == 0.7 / FT
+    assert f["fcs/elevator-cmd-norm"] == -0.3 * sg.elevator
+    assert f["fcs/rudder-cmd-norm"] == 0.4 * sg.rudder
+    assert f["fcs/throttle-cmd-norm"] == 0.6
+    assert f["fcs/right-brake-cmd-norm"] == 0.2
+    st = c172.state()
+    assert st.t_s == f["simulation/sim-time-sec"] == c172.time_s > state0.t_s
+    assert st.height_agl_m == f["position/h-agl-ft"] * FT == c172.height_agl_m()
+    assert st.airspeed_m_s == f["velocities/vtrue-fps"] * FT
+    assert (st.alpha_rad, st.beta_rad) == (f["aero/alpha-rad"], f["aero/beta-rad"])
+    assert st.ypr_rad[1:].tolist() == [f["attitude/theta-rad"], f["attitude/phi-rad"]]
+    k = FT / f["inertia/mass-slugs"]
+    imu = [f["velocities/p-rad_sec"], f["velocities/q-rad_sec"], f["velocities/r-rad_sec"],
+           f["forces/fbx-total-lbs"] * k, f["forces/fby-total-lbs"] * k,
+           f["forces/fbz-total-lbs"] * k]
+    assert c172.inertial_values() == imu
+    assert st.body_rates_rad_s.tolist() + st.specific_force_m_s2.tolist() == imu
+    x, y, z = c172.runway.runway_from_geodetic(
+        f["position/lat-geod-deg"], f["position/long-gc-deg"], f["position/geod-alt-ft"] * FT
+    )
+    assert st.position_m.tolist() == [x, y, z]
+    vn, ve, vd = (f[f"velocities/v-{a}-fps"] for a in ("north", "east", "down"))
+    assert st.velocity_m_s.tolist() == [(vn * c + ve * s) * FT, -vd * FT, (-vn * s + ve * c) * FT]

@@ -59,6 +59,60 @@ class ApproachStart:
     height_m: float | None = None
 
 
+# Properties read for every truth state, in the order :meth:`FlightModel.state` unpacks them.
+_STATE_READS = (
+    "simulation/sim-time-sec",
+    "position/lat-geod-deg",
+    "position/long-gc-deg",
+    "position/geod-alt-ft",
+    "position/h-agl-ft",
+    "velocities/v-north-fps",
+    "velocities/v-east-fps",
+    "velocities/v-down-fps",
+    "atmosphere/total-wind-north-fps",
+    "atmosphere/total-wind-east-fps",
+    "atmosphere/total-wind-down-fps",
+    "attitude/psi-rad",
+    "attitude/theta-rad",
+    "attitude/phi-rad",
+    "velocities/p-rad_sec",
+    "velocities/q-rad_sec",
+    "velocities/r-rad_sec",
+    "inertia/mass-slugs",
+    "forces/fbx-total-lbs",
+    "forces/fby-total-lbs",
+    "forces/fbz-total-lbs",
+    "velocities/vtrue-fps",
+    "aero/alpha-rad",
+    "aero/beta-rad",
+)
+
+# Properties read for every IMU sample, in the order :meth:`FlightModel.inertial_values`
+# unpacks them.
+_INERTIAL_READS = (
+    "inertia/mass-slugs",
+    "velocities/p-rad_sec",
+    "velocities/q-rad_sec",
+    "velocities/r-rad_sec",
+    "forces/fbx-total-lbs",
+    "forces/fby-total-lbs",
+    "forces/fbz-total-lbs",
+)
+
+
+# Control commands ``fcs/NAME-cmd-norm`` every model takes (sections and airbrakes aside).
+_COMMANDS = (
+    "aileron",
+    "elevator",
+    "rudder",
+    "throttle",
+    "flap",
+    "left-brake",
+    "right-brake",
+    "steer",
+)
+
+
 def bundled_models() -> list[str]:
     """Names of the aircraft JSBSim ships."""
     root = os.path.join(jsbsim.get_default_root_dir(), "aircraft")
@@ -90,6 +144,7 @@ class FlightModel:
         self._gust_rate_inputs = self._fdm.get_property_manager().hasNode("autoland/gust-p-rad_sec")
         self._steady_wind_ned = np.zeros(3)
         self._cos_sin = (math.cos(runway.heading_rad), math.sin(runway.heading_rad))
+        self._cache_nodes()
 
     # -- set-up -----------------------------------------------------------------------------
     @staticmethod
@@ -140,6 +195,46 @@ class FlightModel:
             else:
                 nodes.append(None)
         return nodes
+
+    def _cache_nodes(self) -> None:
+        """Bound getters and setters of the property nodes the per-step path reads and writes.
+
+        A node's ``get_double_value`` costs ~0.08 µs, a string-keyed read ~0.2 µs and a
+        string-keyed write ~1 µs (a path lookup each time); both go to the same node, so the
+        values are the same. ``fdm[name] = v`` creates a missing node, so the written nodes
+        are created here too (``apply`` in :meth:`reset` writes every one of them anyway).
+        """
+        pm = self._fdm.get_property_manager()
+
+        def reader(name: str):
+            node = pm.get_node(name, False)
+            if node is None:
+                raise ValueError(f"JSBSim model {self.profile.jsbsim_model!r} has no {name}")
+            return node.get_double_value
+
+        def writer(name: str):
+            return pm.get_node(name, True).set_double_value
+
+        self._state_reads = tuple(reader(n) for n in _STATE_READS)
+        self._inertial_reads = tuple(reader(n) for n in _INERTIAL_READS)
+        self._read_h_agl_ft = reader("position/h-agl-ft")
+        self._read_time_s = reader("simulation/sim-time-sec")
+        self._wow_reads = tuple(None if n is None else n.get_double_value for n in self._wow_nodes)
+        self._set_gust_ned = tuple(
+            writer(f"atmosphere/gust-{d}-fps") for d in ("north", "east", "down")
+        )
+        self._set_gust_rates = (
+            tuple(writer(f"autoland/gust-{a}-rad_sec") for a in "pqr")
+            if self._gust_rate_inputs
+            else None
+        )
+        cmd = {name: writer(f"fcs/{name}-cmd-norm") for name in _COMMANDS}
+        if self._has_sections:
+            cmd["aileron-inner"] = writer("fcs/aileron-inner-cmd-norm")
+            cmd["aileron-outer"] = writer("fcs/aileron-outer-cmd-norm")
+        if self.profile.signs.airbrakes:
+            cmd["speedbrake"] = writer("fcs/speedbrake-cmd-norm")
+        self._set_cmd = cmd
 
     # -- runs -------------------------------------------------------------------------------
     def reset(self, start: ApproachStart, steady_wind_runway_m_s=(0.0, 0.0, 0.0)) -> State:
@@ -275,15 +370,16 @@ class FlightModel:
         """
         c, s = self._cos_sin
         x, y, z = gust_runway_m_s
-        f = self._fdm
-        f["atmosphere/gust-north-fps"] = (x * c - z * s) / FT
-        f["atmosphere/gust-east-fps"] = (x * s + z * c) / FT
-        f["atmosphere/gust-down-fps"] = -y / FT
-        if gust_rates_rad_s is not None and self._gust_rate_inputs:
+        set_n, set_e, set_d = self._set_gust_ned
+        set_n((x * c - z * s) / FT)
+        set_e((x * s + z * c) / FT)
+        set_d(-y / FT)
+        if gust_rates_rad_s is not None and self._set_gust_rates is not None:
             p, q, r = gust_rates_rad_s
-            f["autoland/gust-p-rad_sec"] = p
-            f["autoland/gust-q-rad_sec"] = q
-            f["autoland/gust-r-rad_sec"] = r
+            set_p, set_q, set_r = self._set_gust_rates
+            set_p(p)
+            set_q(q)
+            set_r(r)
 
     @property
     def accepts_rotational_gusts(self) -> bool:
@@ -297,23 +393,23 @@ class FlightModel:
         u : Controls
             Normalised control inputs in physical signs [-].
         """
-        f, s = self._fdm, self.profile.signs
+        s, cmd = self.profile.signs, self._set_cmd
         if self._has_sections:
-            f["fcs/aileron-cmd-norm"] = 0.0
-            f["fcs/aileron-inner-cmd-norm"] = _clip(u.aileron_inner * s.aileron)
-            f["fcs/aileron-outer-cmd-norm"] = _clip(u.aileron_outer * s.aileron)
+            cmd["aileron"](0.0)
+            cmd["aileron-inner"](_clip(u.aileron_inner * s.aileron))
+            cmd["aileron-outer"](_clip(u.aileron_outer * s.aileron))
         else:
             # One aileron pair: the sections' commands are averaged onto it.
-            f["fcs/aileron-cmd-norm"] = _clip(0.5 * (u.aileron_inner + u.aileron_outer) * s.aileron)
-        f["fcs/elevator-cmd-norm"] = _clip(u.elevator * s.elevator)
-        f["fcs/rudder-cmd-norm"] = _clip(u.rudder * s.rudder)
-        f["fcs/throttle-cmd-norm"] = min(max(u.throttle, 0.0), 1.0)
-        f["fcs/flap-cmd-norm"] = min(max(u.flaps, 0.0), 1.0)
-        f["fcs/left-brake-cmd-norm"] = min(max(u.brake_left, 0.0), 1.0)
-        f["fcs/right-brake-cmd-norm"] = min(max(u.brake_right, 0.0), 1.0)
-        f["fcs/steer-cmd-norm"] = _clip(u.steer * s.steer)
+            cmd["aileron"](_clip(0.5 * (u.aileron_inner + u.aileron_outer) * s.aileron))
+        cmd["elevator"](_clip(u.elevator * s.elevator))
+        cmd["rudder"](_clip(u.rudder * s.rudder))
+        cmd["throttle"](min(max(u.throttle, 0.0), 1.0))
+        cmd["flap"](min(max(u.flaps, 0.0), 1.0))
+        cmd["left-brake"](min(max(u.brake_left, 0.0), 1.0))
+        cmd["right-brake"](min(max(u.brake_right, 0.0), 1.0))
+        cmd["steer"](_clip(u.steer * s.steer))
         if s.airbrakes:
-            f["fcs/speedbrake-cmd-norm"] = min(max(u.speedbrake, 0.0), 1.0)
+            cmd["speedbrake"](min(max(u.speedbrake, 0.0), 1.0))
 
     def step(self, n: int = 1) -> None:
         """Advance the FDM by ``n`` steps of ``dt_s``.
@@ -330,71 +426,48 @@ class FlightModel:
     # -- outputs ----------------------------------------------------------------------------
     def contacts(self) -> tuple[bool, ...]:
         """Weight-on-wheels flags in :data:`CONTACT_NAMES` order."""
-        return tuple(n is not None and n.get_double_value() > 0.5 for n in self._wow_nodes)
+        return tuple([g is not None and g() > 0.5 for g in self._wow_reads])
 
     def inertial_values(self) -> list[float]:
         """What an IMU at the CG senses now: body rates p, q, r [rad/s] and specific force
         [m/s²], body FRD (the cheap per-FDM-step subset of :meth:`state`)."""
-        f = self._fdm
-        k_force = FT / f["inertia/mass-slugs"]  # lbf / slug = ft/s²
-        return [
-            f["velocities/p-rad_sec"],
-            f["velocities/q-rad_sec"],
-            f["velocities/r-rad_sec"],
-            f["forces/fbx-total-lbs"] * k_force,
-            f["forces/fby-total-lbs"] * k_force,
-            f["forces/fbz-total-lbs"] * k_force,
-        ]
+        mass, p, q, r, fx, fy, fz = [g() for g in self._inertial_reads]
+        k_force = FT / mass  # lbf / slug = ft/s²
+        return [p, q, r, fx * k_force, fy * k_force, fz * k_force]
 
     def height_agl_m(self) -> float:
-        return self._fdm["position/h-agl-ft"] * FT
+        return self._read_h_agl_ft() * FT
 
     @property
     def time_s(self) -> float:
-        return self._fdm["simulation/sim-time-sec"]
+        return self._read_time_s()
 
     def state(self) -> State:
         """The truth state now (runway frame, SI)."""
-        f = self._fdm
+        (
+            t_s, lat, lon, alt_ft, h_agl_ft, vn, ve, vd, wn, we, wd, psi, theta, phi,
+            p, q, r, mass_slug, fx, fy, fz, vtrue_fps, alpha, beta,
+        ) = [g() for g in self._state_reads]  # fmt: skip
         rw = self.runway
-        x, y, z = rw.runway_from_geodetic(
-            f["position/lat-geod-deg"], f["position/long-gc-deg"], f["position/geod-alt-ft"] * FT
-        )
+        x, y, z = rw.runway_from_geodetic(lat, lon, alt_ft * FT)
         # Ground height under the aircraft follows the runway plane exactly for flat terrain;
         # use JSBSim's AGL so that its contact model and ours agree.
-        h_agl = f["position/h-agl-ft"] * FT
+        h_agl = h_agl_ft * FT
         c, s = self._cos_sin
-        vn, ve, vd = (
-            f["velocities/v-north-fps"],
-            f["velocities/v-east-fps"],
-            f["velocities/v-down-fps"],
-        )
         velocity = np.array([(vn * c + ve * s) * FT, -vd * FT, (-vn * s + ve * c) * FT])
-        wn = f["atmosphere/total-wind-north-fps"]
-        we = f["atmosphere/total-wind-east-fps"]
-        wd = f["atmosphere/total-wind-down-fps"]
         wind = np.array([(wn * c + we * s) * FT, -wd * FT, (-wn * s + we * c) * FT])
-        yaw = (f["attitude/psi-rad"] - rw.heading_rad + math.pi) % (2 * math.pi) - math.pi
-        mass_slug = f["inertia/mass-slugs"]
+        yaw = (psi - rw.heading_rad + math.pi) % (2 * math.pi) - math.pi
         k_force = FT / mass_slug  # lbf / slug = ft/s²
         return State(
-            t_s=f["simulation/sim-time-sec"],
+            t_s=t_s,
             position_m=np.array([x, y, z]),
             velocity_m_s=velocity,
-            ypr_rad=np.array([yaw, f["attitude/theta-rad"], f["attitude/phi-rad"]]),
-            body_rates_rad_s=np.array(
-                [f["velocities/p-rad_sec"], f["velocities/q-rad_sec"], f["velocities/r-rad_sec"]]
-            ),
-            specific_force_m_s2=np.array(
-                [
-                    f["forces/fbx-total-lbs"] * k_force,
-                    f["forces/fby-total-lbs"] * k_force,
-                    f["forces/fbz-total-lbs"] * k_force,
-                ]
-            ),
-            airspeed_m_s=f["velocities/vtrue-fps"] * FT,
-            alpha_rad=f["aero/alpha-rad"],
-            beta_rad=f["aero/beta-rad"],
+            ypr_rad=np.array([yaw, theta, phi]),
+            body_rates_rad_s=np.array([p, q, r]),
+            specific_force_m_s2=np.array([fx * k_force, fy * k_force, fz * k_force]),
+            airspeed_m_s=vtrue_fps * FT,
+            alpha_rad=alpha,
+            beta_rad=beta,
             height_agl_m=h_agl,
             wind_m_s=wind,
             weight_on_wheels=self.contacts(),
