@@ -32,7 +32,9 @@ U = 2.0**-53  # unit round-off of float64
 def _record(name: str, seed: int, monkeypatch) -> dict:
     """Fly ``name`` on the synthetic approach and record every kernel-shaped call."""
     rec = {"imu": [], "predict": [], "flush": []}
-    read_values, predict, flush = Imu.read_values, ErrorStateEkf.predict, ErrorStateEkf.flush
+    # The filter's own predict is the compiled step: the Python form is the reference here.
+    read_values, predict = Imu.read_values, ErrorStateEkf.predict_reference
+    flush = ErrorStateEkf.flush
 
     def rec_read(self, start, end, dt_s):
         imu = K.imu_array(self, dt_s)
@@ -61,10 +63,16 @@ def _record(name: str, seed: int, monkeypatch) -> dict:
     monkeypatch.setattr(Imu, "read_values", rec_read)
     monkeypatch.setattr(ErrorStateEkf, "predict", rec_predict)
     monkeypatch.setattr(ErrorStateEkf, "flush", rec_flush)
+    _fly(name, seed)
+    return rec
+
+
+def _fly(name: str, seed: int, **options) -> tuple[list, object]:
+    """The estimates of ``name`` on the synthetic approach, and the navigator."""
     r_nav, r_traj, r_vis = (np.random.default_rng(s)
                             for s in np.random.SeedSequence(seed).spawn(3))
     traj = SyntheticApproach.random(r_traj, start_x_m=-1500.0)
-    nav = make_navigator(name, r_nav, imu_gyro_end_weight=0.25)
+    nav = make_navigator(name, r_nav, imu_gyro_end_weight=0.25, **options)
     ticks = [traj.state(k / FDM_HZ) for k in range(0, int(T_RUN_S * FDM_HZ) + 1, TICK_EVERY)]
     fixes = {}
     if nav.use_vision:
@@ -72,16 +80,16 @@ def _record(name: str, seed: int, monkeypatch) -> dict:
         p, a, c = CrlbVisionSource(r_vis, BEACONS, DEFAULT_CAMERA_MATRIX).fixes(
             [ticks[i] for i in idx])
         fixes = {i + 2: (ticks[i].t_s, p[j], a[j], c[j]) for j, i in enumerate(idx)}
-    nav.update(ticks[0])
+    estimates = [nav.update(ticks[0])]
     for i in range(1, len(ticks)):
         for k in range(TICK_EVERY, 0, -1):
             s = traj.state(((i * TICK_EVERY) - k + 1) / FDM_HZ)
             nav.feed_inertial(s.t_s, s.body_rates_rad_s.tolist() + s.specific_force_m_s2.tolist())
-        nav.update(ticks[i])
+        estimates.append(nav.update(ticks[i]))
         if i in fixes:
             nav.add_vision_fix(*fixes[i])
-            nav.update(ticks[i])
-    return rec
+            estimates.append(nav.update(ticks[i]))
+    return estimates, nav
 
 
 @pytest.fixture(scope="module", params=["vision-ins", "gps-ins"])
@@ -195,3 +203,39 @@ def test_covariance_flush_in_place_equals_out_of_place(recorded):
     p2 = p.copy()
     K.covariance_flush(p2, ins, q_rate, p2)
     assert np.array_equal(out, p2)
+
+
+def _estimate_bytes(estimates) -> list[bytes]:
+    return [np.concatenate([e.position_m, e.velocity_m_s, e.ypr_rad, e.body_rates_rad_s,
+                            [e.height_agl_m, e.integrity_m, e.normal_load_factor]]).tobytes()
+            for e in estimates]
+
+
+@pytest.mark.parametrize("name", ["vision-ins", "gps-ins"])
+def test_filter_with_the_compiled_predict_flies_as_the_python_reference(name, monkeypatch):
+    # The filter's predict is the compiled INS step; flying the same approach with the Python
+    # reference in its place must give the same estimates and covariance bit for bit.
+    est, nav = _fly(name, seed=5)
+    monkeypatch.setattr(ErrorStateEkf, "predict", ErrorStateEkf.predict_reference)
+    ref_est, ref_nav = _fly(name, seed=5)
+    assert len(est) == len(ref_est) > 100
+    assert _estimate_bytes(est) == _estimate_bytes(ref_est)
+    assert np.array_equal(nav.filter.P, ref_nav.filter.P)
+    assert np.array_equal(nav.filter._ins, K.ins_array(ref_nav.filter))
+
+
+def test_compiled_flush_is_a_switch_off_by_default(monkeypatch):
+    calls = []
+    kernel = K.covariance_flush
+
+    def counting(*args):
+        calls.append(1)
+        return kernel(*args)
+
+    monkeypatch.setattr(K, "covariance_flush", counting)
+    _, nav = _fly("vision-ins", seed=5)
+    assert not nav.filter.compiled_flush and not calls
+    est, nav = _fly("vision-ins", seed=5, compiled_covariance_flush=True)
+    assert nav.filter.compiled_flush
+    assert len(calls) >= int(T_RUN_S * 10) - 1  # at least every 0.1 s (covariance_interval_s)
+    assert all(np.all(np.isfinite(e.position_m)) for e in est)

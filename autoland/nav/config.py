@@ -78,6 +78,9 @@ class NavConfig:
     use_filterpy_update : bool
         Apply the vector updates through filterpy's ``ExtendedKalmanFilter.update`` (same
         result as the default lean Joseph form, slower; for cross-checks).
+    compiled_covariance_flush : bool
+        Propagate the covariance with the compiled kernel (~7× faster; equal to the default
+        NumPy form to rounding only, so results move in the last digits: off by default).
     record_innovations : bool
         Keep (t, kind, NIS, dof, accepted) of every update in ``innovations`` (tests).
     """
@@ -109,6 +112,7 @@ class NavConfig:
     gravity_m_s2: float = G0
     covariance_interval_s: float = 0.1
     use_filterpy_update: bool = False
+    compiled_covariance_flush: bool = False
     record_innovations: bool = False
 
     def __post_init__(self) -> None:

@@ -17,6 +17,7 @@ from scipy.linalg.lapack import dposv as _dposv
 
 from autoland.constants import G0
 from autoland.frames import NED_FROM_RUNWAY, RUNWAY_FROM_NED, FloatArray
+from autoland.nav import _kernels as K
 
 # Error-state layout.
 POS = slice(0, 3)
@@ -257,9 +258,13 @@ class ProcessNoise:
 class ErrorStateEkf:
     """Error-state EKF over the INS (see the module docstring).
 
-    The nominal state is kept in Python floats (the mechanisation is ~60 flops on 3-vectors
-    and a 3×3 matrix, several times faster than as numpy calls); the array views below are
-    built on access.
+    The nominal state and the covariance accumulators live in one flat array (the layout of
+    :mod:`autoland.nav._kernels`), which the compiled INS step advances in place: the
+    mechanisation is ~150 float operations, whose cost as Python floats is the interpreter's.
+    The compiled step performs the Python reference's operations in its order
+    (:meth:`predict_reference`), so the two give the same numbers bit for bit. The ``_p``,
+    ``_v``, ``_c``, ``_ba``, ``_bg`` and ``_pend_*`` attributes are lists (floats) read from
+    and written to that array; the array views below are built on access.
 
     Parameters
     ----------
@@ -279,6 +284,11 @@ class ErrorStateEkf:
     use_filterpy : bool
         Apply vector updates through filterpy's ``ExtendedKalmanFilter.update`` instead of
         the lean form (same result; slower).
+    compiled_flush : bool
+        Propagate the covariance with the compiled kernel
+        (:func:`autoland.nav._kernels.covariance_flush`), which skips Φ's zero terms and so
+        differs from the NumPy products by rounding (a few units in the last place); off
+        keeps the NumPy form.
 
     Attributes
     ----------
@@ -290,7 +300,7 @@ class ErrorStateEkf:
 
     def __init__(self, t_s: float, position_m, velocity_m_s, c_rb, p0, noise: ProcessNoise,
                  gravity_m_s2: float = G0, covariance_interval_s: float = 0.1,
-                 use_filterpy: bool = False):
+                 use_filterpy: bool = False, compiled_flush: bool = False):
         p0 = np.array(p0, dtype=float)
         n = p0.shape[0]
         if p0.shape != (n, n) or n not in (N_BASE, N_WITH_GPS):
@@ -299,6 +309,8 @@ class ErrorStateEkf:
         self.n = n
         self.has_gps_bias = n == N_WITH_GPS
         self.t_s = float(t_s)
+        self._ins = np.zeros(K.INS_SIZE)
+        self._reading = np.zeros(6)
         self._p = [float(x) for x in position_m]
         self._v = [float(x) for x in velocity_m_s]
         self._c = np.asarray(c_rb, dtype=float).ravel().tolist()
@@ -317,6 +329,7 @@ class ErrorStateEkf:
         self.kf = kf
         self.covariance_interval_s = float(covariance_interval_s)
         self.use_filterpy = bool(use_filterpy)
+        self.compiled_flush = bool(compiled_flush)
         self._s = np.zeros((n, n))
         self._pend_dt = 0.0
         self._pend_dv = [0.0, 0.0, 0.0]
@@ -336,10 +349,94 @@ class ErrorStateEkf:
         self._qg = noise.gyro_noise_density**2
         self._sfa2 = noise.accel_scale_factor**2 * noise.scale_factor_time_s
         self._sfg2 = noise.gyro_scale_factor**2 * noise.scale_factor_time_s
+        ins = self._ins
+        ins[K.INS_G], ins[K.INS_QA0], ins[K.INS_QG0] = self.g, self._qa, self._qg
+        ins[K.INS_SFA2], ins[K.INS_SFG2] = self._sfa2, self._sfg2
         self._steps = 0
         self._last_gyro = [0.0, 0.0, 0.0]
         self._prev_gyro = [0.0, 0.0, 0.0]
         self._last_accel = [0.0, 0.0, -self.g]
+
+    # -- the flat state array, as floats ------------------------------------------------------
+    @property
+    def _p(self) -> list[float]:
+        return self._ins[K.INS_P].tolist()
+
+    @_p.setter
+    def _p(self, value) -> None:
+        self._ins[K.INS_P] = value
+
+    @property
+    def _v(self) -> list[float]:
+        return self._ins[K.INS_V].tolist()
+
+    @_v.setter
+    def _v(self, value) -> None:
+        self._ins[K.INS_V] = value
+
+    @property
+    def _c(self) -> list[float]:
+        return self._ins[K.INS_C].tolist()
+
+    @_c.setter
+    def _c(self, value) -> None:
+        self._ins[K.INS_C] = value
+
+    @property
+    def _ba(self) -> list[float]:
+        return self._ins[K.INS_BA].tolist()
+
+    @_ba.setter
+    def _ba(self, value) -> None:
+        self._ins[K.INS_BA] = value
+
+    @property
+    def _bg(self) -> list[float]:
+        return self._ins[K.INS_BG].tolist()
+
+    @_bg.setter
+    def _bg(self, value) -> None:
+        self._ins[K.INS_BG] = value
+
+    @property
+    def _pend_dv(self) -> list[float]:
+        return self._ins[K.INS_DV].tolist()
+
+    @_pend_dv.setter
+    def _pend_dv(self, value) -> None:
+        self._ins[K.INS_DV] = value
+
+    @property
+    def _pend_c(self) -> list[float]:
+        return self._ins[K.INS_MC].tolist()
+
+    @_pend_c.setter
+    def _pend_c(self, value) -> None:
+        self._ins[K.INS_MC] = value
+
+    @property
+    def _pend_dt(self) -> float:
+        return self._ins.item(K.INS_T)
+
+    @_pend_dt.setter
+    def _pend_dt(self, value: float) -> None:
+        self._ins[K.INS_T] = value
+
+    @property
+    def _pend_qa(self) -> float:
+        return self._ins.item(K.INS_QA)
+
+    @_pend_qa.setter
+    def _pend_qa(self, value: float) -> None:
+        self._ins[K.INS_QA] = value
+
+    @property
+    def _pend_qg(self) -> float:
+        return self._ins.item(K.INS_QG)
+
+    @_pend_qg.setter
+    def _pend_qg(self, value: float) -> None:
+        self._ins[K.INS_QG] = value
 
     # -- nominal state as arrays --------------------------------------------------------------
     @property
@@ -449,12 +546,43 @@ class ErrorStateEkf:
 
     # -- propagation --------------------------------------------------------------------------
     def predict(self, dt_s: float, gyro_rad_s, accel_m_s2) -> None:
-        """Propagate over one IMU interval.
+        """Propagate over one IMU interval (compiled; bit for bit :meth:`predict_reference`).
 
         The nominal state is propagated every call; the covariance is propagated lazily: the
         interval's transition is linear in ∫C f dt, ∫C dt and ∫dt, which are accumulated, and
         P is brought up to date (:meth:`flush`) every ``covariance_interval_s`` and before any
         update or read of :attr:`P`.
+
+        Parameters
+        ----------
+        dt_s : float
+            Interval [s] (> 0).
+        gyro_rad_s : sequence of 3 float
+            Interval-average gyro reading, body FRD [rad/s].
+        accel_m_s2 : sequence of 3 float
+            Interval-average accelerometer reading, body FRD [m/s²].
+        """
+        if type(gyro_rad_s) is np.ndarray:
+            gyro_rad_s = gyro_rad_s.tolist()
+        if type(accel_m_s2) is np.ndarray:
+            accel_m_s2 = accel_m_s2.tolist()
+        self._prev_gyro = self._last_gyro
+        self._last_gyro = gyro_rad_s
+        self._last_accel = accel_m_s2
+        r = self._reading
+        r[0], r[1], r[2] = gyro_rad_s
+        r[3], r[4], r[5] = accel_m_s2
+        pending_s = K.ins_predict(self._ins, r, dt_s)
+        self._steps += 1
+        if self._steps % 64 == 0:  # re-orthonormalise (one Newton step of the polar factor)
+            K.reorthonormalise(self._ins)
+        self.t_s += dt_s
+        if pending_s >= self.covariance_interval_s:
+            self.flush()
+
+    def predict_reference(self, dt_s: float, gyro_rad_s, accel_m_s2) -> None:
+        """:meth:`predict` in Python floats: the reference the compiled step is held to
+        (same arguments, same effect).
 
         Parameters
         ----------
@@ -513,12 +641,9 @@ class ErrorStateEkf:
         # Accumulate for the covariance.
         self._pend_dt += dt
         pv = self._pend_dv
-        pv[0] += dvx
-        pv[1] += dvy
-        pv[2] += dvz
+        self._pend_dv = [pv[0] + dvx, pv[1] + dvy, pv[2] + dvz]
         pc = self._pend_c
-        for i in range(9):
-            pc[i] += m[i]
+        self._pend_c = [pc[i] + m[i] for i in range(9)]
         qa, qg = self._qa, self._qg
         if self._sfa2:
             fz1 = fz + self.g
@@ -563,6 +688,12 @@ class ErrorStateEkf:
         white-noise variances (trapezoid)."""
         t = self._pend_dt
         if not t:
+            return
+        if self.compiled_flush:
+            p = np.empty_like(self.kf.P)
+            K.covariance_flush(self.kf.P, self._ins, self._q_rate, p)
+            self.kf.P = p
+            K.clear_accumulators(self._ins)
             return
         phi = self.transition_matrix()
         q = self._q_rate * t

@@ -204,7 +204,7 @@ class EkfNavigator:
         p0[E.BARO, E.BARO] = cfg.baro.turn_on_bias_m**2 + cfg.baro.bias_instability_m**2
         self.filter = E.ErrorStateEkf(t_s, pos, vel, a.c_rb, p0, self._process_noise(),
                                       cfg.gravity_m_s2, cfg.covariance_interval_s,
-                                      cfg.use_filterpy_update)
+                                      cfg.use_filterpy_update, cfg.compiled_covariance_flush)
         self.log.event(t_s, f"{self.name} initialised: position from {how}, yaw from the "
                             f"compass, IMU {imu.name}")
 
