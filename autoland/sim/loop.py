@@ -264,11 +264,13 @@ class _Gusts:
             Truth state.
         """
         if self.follows_height and state.t_s >= self.next_height_update_s:
-            # MIL low-altitude σ and L follow the height; ~0.4 ms a call, so once a second.
+            # MIL low-altitude σ and L follow the height; ~0.6 ms a call (a MIL model with
+            # rotational gusts, benchmarks/results/turbulence-set-height.txt): once a second.
             self.turbulence.set_height(max(state.height_agl_m, 3.0))
             self.next_height_update_s += 1.0
-        rel = state.velocity_m_s - state.wind_m_s
-        self.air_track_rad = math.atan2(rel[2], rel[0])
+        vx, _, vz = state.velocity_m_s.tolist()
+        wx, _, wz = state.wind_m_s.tolist()
+        self.air_track_rad = math.atan2(vz - wz, vx - wx)
 
 
 class _VisionQueue:
@@ -485,7 +487,13 @@ class _Flight:
     def outcome(self) -> str | None:
         """Why the flight ends after this tick: '' for a full stop, None to fly on."""
         state, modes = self.state, self.controller.modes
-        if not np.all(np.isfinite(state.position_m)) or not math.isfinite(state.airspeed_m_s):
+        x, y, z = state.position_m.tolist()
+        if not (
+            math.isfinite(x)
+            and math.isfinite(y)
+            and math.isfinite(z)
+            and math.isfinite(state.airspeed_m_s)
+        ):
             return "numerical divergence (NaN state)"
         if self.judge.failure:
             return self.judge.failure
