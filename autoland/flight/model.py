@@ -431,9 +431,9 @@ class FlightModel:
     def inertial_values(self) -> list[float]:
         """What an IMU at the CG senses now: body rates p, q, r [rad/s] and specific force
         [m/s²], body FRD (the cheap per-FDM-step subset of :meth:`state`)."""
-        mass, p, q, r, fx, fy, fz = [g() for g in self._inertial_reads]
-        k_force = FT / mass  # lbf / slug = ft/s²
-        return [p, q, r, fx * k_force, fy * k_force, fz * k_force]
+        mass, p, q, r, fx, fy, fz = self._inertial_reads
+        k_force = FT / mass()  # lbf / slug = ft/s²
+        return [p(), q(), r(), fx() * k_force, fy() * k_force, fz() * k_force]
 
     def height_agl_m(self) -> float:
         return self._read_h_agl_ft() * FT
