@@ -13,20 +13,31 @@ closed / bare. Usage:
     python benchmarks/bench_loop.py [--aircraft autoland-uav] [--repeats 5]
         [--case truth:none --case truth:paper-surface --case vision-ins:paper-surface]
         [--vision-fidelity analytic|pixels]
+    python benchmarks/bench_loop.py --calls [--repeats 5]
 
 A case is ``NAVIGATOR:TURBULENCE`` (``none`` for calm air). For cases with turbulence one more
 (untimed) run counts the turbulence model's discretisations, i.e. its step-length cache
 misses, per simulated second. Campaign lockstep figures (several approaches per process) are
 not measured here: the loop flies one approach per call. Appends to
 ``benchmarks/results/loop.txt``.
+
+``--calls`` measures instead the CPU time per call of the loop's per-step pieces on a trimmed
+UAV (the flight model's ``state()``, ``apply()``, ``set_gust()`` and ``inertial_values()``,
+one recorder tick with its share of building the columns, one EKF ``predict``), each the
+minimum over the repeats of a timed batch; it uses only calls every version of the loop has,
+so that running this file with another checkout on ``PYTHONPATH`` measures that checkout
+side by side. Appends to ``benchmarks/results/loop-calls.txt``.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
+import subprocess
 import time
 
+import numpy as np
 from _results import machine_line, publish
 
 from autoland.flight import ApproachStart, FlightModel, Runway, load_profile
@@ -85,6 +96,69 @@ def discretisations_per_second(profile_name: str, case: str, fidelity: str) -> f
     return made[0] / result.summary["sim_time_s"]
 
 
+def _per_call_us(f, n: int, repeats: int) -> float:
+    """Minimum over ``repeats`` batches of ``n`` calls of ``f()``: CPU µs per call."""
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.process_time()
+        for _ in range(n):
+            f()
+        best = min(best, (time.process_time() - t0) / n * 1e6)
+    return best
+
+
+def calls(repeats: int) -> dict[str, float]:
+    """CPU µs per call of the loop's per-step pieces (see the module docstring)."""
+    from autoland.control.controller import LandingController
+    from autoland.nav import ekf
+    from autoland.nav.base import TruthNavigator
+    from autoland.sim.recorder import Recorder
+
+    model = FlightModel(load_profile("autoland-uav"), Runway())
+    model.reset(START)
+    u = model.trim_controls
+    gust, rates = np.array([0.5, -0.2, 0.3]), np.array([0.01, 0.02, -0.01])
+    state = model.state()
+    nav = TruthNavigator().update(state)
+    controller = LandingController(model.profile, model.runway, u)
+
+    def recorder_ticks(n: int = 2000) -> None:
+        rec = Recorder()
+        for _ in range(n):
+            rec.add(state, nav, controller, u, gust, rates)
+        rec.arrays()
+
+    required = [f.name for f in dataclasses.fields(ekf.ProcessNoise)
+                if f.default is dataclasses.MISSING]
+    kf = ekf.ErrorStateEkf(0.0, [0.0, 0.0, 0.0], [20.0, 0.0, 0.0], np.eye(3),
+                           np.eye(17) * 1e-2, ekf.ProcessNoise(**dict.fromkeys(required, 1e-3)))
+    gyro, accel = [0.01, -0.02, 0.003], [0.1, 0.2, -9.8]
+    kf.predict(1 / 120, gyro, accel)  # compiled kernels loaded before timing
+    return {
+        "FlightModel.state()": _per_call_us(model.state, 20000, repeats),
+        "FlightModel.apply()": _per_call_us(lambda: model.apply(u), 20000, repeats),
+        "FlightModel.set_gust() with rates": _per_call_us(
+            lambda: model.set_gust(gust, rates), 20000, repeats),
+        "FlightModel.inertial_values()": _per_call_us(model.inertial_values, 20000, repeats),
+        "Recorder.add() + share of arrays(), per tick": _per_call_us(
+            recorder_ticks, 5, repeats) / 2000,
+        "ErrorStateEkf.predict() (flush every 0.1 s included)": _per_call_us(
+            lambda: kf.predict(1 / 120, gyro, accel), 20000, repeats),
+        "fdm.run() (one JSBSim step)": _per_call_us(model._fdm.run, 2000, repeats),
+    }
+
+
+def _commit() -> str:
+    """The checkout the measured autoland comes from (its short commit), if a git one."""
+    import autoland
+
+    try:
+        return subprocess.run(["git", "-C", autoland.__path__[0], "rev-parse", "--short", "HEAD"],
+                              capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--aircraft", default="autoland-uav")
@@ -92,7 +166,19 @@ def main() -> None:
     ap.add_argument("--case", action="append", default=None,
                     help=f"NAVIGATOR:TURBULENCE, repeatable (default: {', '.join(DEFAULT_CASES)})")
     ap.add_argument("--vision-fidelity", default="analytic", choices=("analytic", "pixels"))
+    ap.add_argument("--calls", action="store_true",
+                    help="per-call CPU time of the loop's per-step pieces instead")
     args = ap.parse_args()
+    if args.calls:
+        import autoland
+
+        figures = calls(args.repeats)
+        lines = [f"loop per-call benchmark ({machine_line()}), autoland from "
+                 f"{autoland.__path__[0]} at {_commit()}, CPU time, minimum of "
+                 f"{args.repeats} batches, µs per call\n"]
+        lines += [f"  {name:54s} {us:8.2f}\n" for name, us in figures.items()]
+        publish("loop-calls", "".join(lines))
+        return
     cases = args.case or list(DEFAULT_CASES)
     rows: dict[str, list[tuple[float, float]]] = {c: [] for c in cases}
     for _ in range(args.repeats):  # interleaved: every case and its bare stepping per repeat
