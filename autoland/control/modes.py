@@ -32,7 +32,7 @@ class Mode:
         return f"{self.stage}/{self.section}/{self.phase}"
 
 
-# The hierarchy. Stages in the order a landing passes through them.
+# The hierarchy. Stages in the order a landing passes through them, then a mission's.
 MODES: dict[str, dict[str, tuple[str, ...]]] = {
     "approach": {
         "localiser": ("capture", "track"),
@@ -51,6 +51,20 @@ MODES: dict[str, dict[str, tuple[str, ...]]] = {
     },
     "go-around": {
         "climb-out": ("climb",),
+    },
+    # The mission's stages before the approach (after the landing's, so that the landing's
+    # stage numbers in recorded series do not move).
+    "takeoff": {
+        "ground-roll": ("roll",),
+        "rotation": ("rotate",),
+        "climb-out": ("lift-off", "climb"),
+    },
+    "route": {
+        "leg": ("track", "turn"),
+    },
+    "return": {
+        "home": ("track", "turn"),
+        "approach-entry": ("track", "turn"),
     },
 }
 

@@ -223,6 +223,70 @@ class FlightModel:
         self.trim_controls = self._read_trim_controls()
         return self.state()
 
+    def reset_on_ground(
+        self,
+        x_m: float,
+        z_m: float,
+        flap_setting: float,
+        steady_wind_runway_m_s=(0.0, 0.0, 0.0),
+        settle_s: float = 2.0,
+    ) -> State:
+        """Place the aircraft at rest on the runway, lined up with it, motor running.
+
+        The gear is dropped from its static height and the aircraft is held on the brakes for
+        ``settle_s`` so that the struts come to rest before the take-off roll.
+
+        Parameters
+        ----------
+        x_m, z_m : float
+            Runway-frame position of the CG over the runway [m].
+        flap_setting : float
+            Flap command, a fraction of full travel [-].
+        steady_wind_runway_m_s : array (3,)
+            Steady wind as the runway-frame velocity of the air [m/s].
+        settle_s : float
+            Time held on the brakes [s].
+
+        Raises
+        ------
+        ValueError
+            For a point off the runway.
+        TrimError
+            If JSBSim rejects the initial condition.
+        """
+        if not self.runway.on_runway(x_m, z_m):
+            raise ValueError(f"ground start ({x_m:.0f}, {z_m:.0f}) m is off the runway")
+        ap = self.profile.approach
+        f = self._fdm
+        lat, lon, _ = self.runway.geodetic_from_runway(x_m, ap.gear_height_m, z_m)
+        f["ic/lat-geod-deg"] = lat
+        f["ic/long-gc-deg"] = lon
+        f["ic/terrain-elevation-ft"] = self.runway.elevation_m / FT
+        f["ic/h-agl-ft"] = ap.gear_height_m / FT
+        f["ic/psi-true-deg"] = self.runway.heading_deg
+        for name in ("ic/u-fps", "ic/v-fps", "ic/w-fps", "ic/p-rad_sec", "ic/q-rad_sec",
+                     "ic/r-rad_sec", "ic/theta-deg", "ic/phi-deg"):
+            f[name] = 0.0
+        wind_ned = self.runway.ned_from_runway_vector(np.asarray(steady_wind_runway_m_s, float))
+        f["ic/vw-mag-fps"] = math.hypot(wind_ned[0], wind_ned[1]) / FT
+        f["ic/vw-dir-deg"] = math.degrees(math.atan2(wind_ned[1], wind_ned[0]))
+        self.set_gust((0.0, 0.0, 0.0))
+        f["atmosphere/turb-type"] = 0
+        held = Controls(flaps=flap_setting, brake_left=1.0, brake_right=1.0)
+        self.apply(held)
+        if self._has_prop("fcs/flap-pos-norm"):
+            f["fcs/flap-pos-norm"] = flap_setting
+        with _quiet_stdout():
+            ok = f.run_ic()
+        if not ok:
+            raise TrimError("JSBSim rejected the ground initial condition")
+        self.set_steady_wind(steady_wind_runway_m_s)
+        f["propulsion/set-running"] = -1
+        f["gear/gear-cmd-norm"] = 1.0
+        self.step(max(int(round(settle_s / self.dt_s)), 1))
+        self.trim_controls = Controls(flaps=flap_setting)
+        return self.state()
+
     def _has_prop(self, name: str) -> bool:
         return self._fdm.get_property_manager().hasNode(name)
 

@@ -258,6 +258,9 @@ class AirframeProfile:
         Controller gains (``[gains]``; units in each key's name).
     source : Path, optional
         The file it was loaded from.
+    takeoff : dict of str to float
+        Take-off figures and gains (``[takeoff]``; units in each key's name, angles in
+        radians); empty for a profile that flies approaches only.
     """
 
     name: str
@@ -271,6 +274,7 @@ class AirframeProfile:
     mount: CameraMount
     gains: dict[str, float] = field(default_factory=dict)
     source: Path | None = None
+    takeoff: dict[str, float] = field(default_factory=dict)
 
     def gain(self, key: str) -> float:
         """A controller gain.
@@ -422,6 +426,7 @@ def load_profile(name_or_path: str | Path) -> AirframeProfile:
             "limit",
             "camera_mount",
             "gains",
+            "takeoff",
         },
         path,
         "",
@@ -486,21 +491,8 @@ def load_profile(name_or_path: str | Path) -> AirframeProfile:
         pitch_rad=math.radians(float(cm.get("pitch_deg", 0.0))),
         roll_rad=math.radians(float(cm.get("roll_deg", 0.0))),
     )
-    gains_raw = raw.get("gains", {})
-    gains = {}
-    for key in gains_raw:
-        value = _get(gains_raw, key, path, "gains")
-        # Angles are written in degrees in the file and used in radians.
-        for deg, rad in (
-            ("_deg_per_m_s", "_rad_per_m_s"),
-            ("_deg_per_m", "_rad_per_m"),
-            ("_deg_s", "_rad_s"),
-            ("_deg", "_rad"),
-        ):
-            if key.endswith(deg):
-                key, value = key[: -len(deg)] + rad, math.radians(value)
-                break
-        gains[key] = value
+    gains = _float_table(raw.get("gains", {}), path, "gains")
+    takeoff = _float_table(raw.get("takeoff", {}), path, "takeoff")
     missing = [k for k in REQUIRED_GAINS if k not in gains]
     if signs.airbrakes:
         missing += [k for k in AIRBRAKE_GAINS if k not in gains]
@@ -520,4 +512,24 @@ def load_profile(name_or_path: str | Path) -> AirframeProfile:
         mount=mount,
         gains=gains,
         source=path,
+        takeoff=takeoff,
     )
+
+
+def _float_table(table: dict[str, Any], path: Path, where: str) -> dict[str, float]:
+    """A table of numbers keyed with their units; ``_deg`` keys become ``_rad`` in radians."""
+    out = {}
+    for key in table:
+        value = _get(table, key, path, where)
+        # Angles are written in degrees in the file and used in radians.
+        for deg, rad in (
+            ("_deg_per_m_s", "_rad_per_m_s"),
+            ("_deg_per_m", "_rad_per_m"),
+            ("_deg_s", "_rad_s"),
+            ("_deg", "_rad"),
+        ):
+            if key.endswith(deg):
+                key, value = key[: -len(deg)] + rad, math.radians(value)
+                break
+        out[key] = value
+    return out

@@ -196,6 +196,9 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
     help="Video frame rate [frames/s] (default 15).",
 )
 @click.option("--quiet", is_flag=True, help="No progress line.")
+@click.option("--mission-file", "mission_file", type=click.Path(dir_okay=False), default=None,
+              help="Fly a whole mission (take-off, route, return, landing) from a mission "
+              "TOML instead of an approach; --seed, --out, --no-plot and --quiet apply.")
 def cli(
     aircraft,
     wind_speed,
@@ -223,9 +226,15 @@ def cli(
     video_path,
     video_fps,
     quiet,
+    mission_file,
 ):
     """Fly one approach to a full stop (or a go-around) and write summary.json,
     timeseries.parquet and approach.png into --out."""
+    if mission_file is not None:
+        from autoland.sim.mission_cli import fly_mission
+
+        fly_mission(mission_file, seed, out_dir, no_plot, quiet)
+        return
     from autoland.campaign.cli import check_writable
     from autoland.check import CheckError, check_profile
 

@@ -97,6 +97,9 @@ _STAGE_COLOURS = {
     "landing": "#fde9cf",
     "rollout": "#eeeeee",
     "go-around": "#f8d7da",
+    "takeoff": "#efe3f7",
+    "route": "#fff8d6",
+    "return": "#d9f2f0",
 }
 
 

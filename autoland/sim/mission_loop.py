@@ -1,0 +1,268 @@
+"""A mission run: from brake release on the home runway to a full stop after the landing.
+
+It is the approach loop of :mod:`autoland.sim.loop` with two things changed: the flight model
+starts at rest on the runway (:meth:`FlightModel.reset_on_ground`), and the controller is the
+:class:`~autoland.control.mission.MissionController`, which hands over to the landing
+controller at the final approach fix. The loop's tick, stop conditions, summary and verdict
+are reused as they are; the touchdown watch is armed only from the hand-over on (the take-off
+roll is not a touchdown). :class:`MissionWatch` measures the take-off and the route against
+truth for the mission's own figures.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import traceback
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from autoland.control.laws import wrap
+from autoland.control.mission import MissionController
+from autoland.flight.model import TrimError
+from autoland.flight.profile import AirframeProfile, load_profile
+from autoland.flight.state import State
+from autoland.mission.config import Mission
+from autoland.sim import loop
+from autoland.sim.result import RunResult
+from autoland.sim.scenario import Scenario, TurbulenceSpec
+
+# Straight-leg figures leave out this long after a turn's roll-out: the track is on course
+# but the cross-track offset the turn left is still being flown out.
+SETTLE_AFTER_TURN_S = 10.0
+
+
+def mission_scenario(mission: Mission, seed: int = 0, run_index: int | None = None) -> Scenario:
+    """The :class:`Scenario` of a mission run (airframe, runway, wind, turbulence, navigator).
+
+    Parameters
+    ----------
+    mission : Mission
+    seed : int
+        The run's seed.
+    run_index : int or None
+        Index within a campaign.
+    """
+    nav_options = {}
+    ev = mission.gps_event
+    if ev is not None:
+        nav_options["faults"] = {"gps_fault": ev.kind, "start": {"time_s": ev.time_s},
+                                 "rate_m_s": ev.spoof_rate_m_s}
+    return Scenario(
+        aircraft=mission.aircraft,
+        runway=mission.runway,
+        wind_speed_m_s=mission.wind_speed_m_s,
+        wind_from_deg_true=mission.wind_from_deg_true,
+        turbulence=TurbulenceSpec(preset=mission.turbulence),
+        navigator=mission.navigator,
+        nav_options=nav_options,
+        seed=seed,
+        run_index=run_index,
+        max_time_s=mission.max_time_s,
+    )
+
+
+@dataclass
+class MissionWatch:
+    """Take-off and route figures measured against truth.
+
+    Parameters
+    ----------
+    z0_m : float
+        The centreline offset the take-off holds (the home point's) [m].
+    """
+
+    z0_m: float = 0.0
+    liftoff_z_m: float = math.nan
+    liftoff_x_m: float = math.nan
+    climb_out_dz_m: list[float] = field(default_factory=list)
+    climb_out_end_dz_m: float = math.nan
+    straight_xt_m: list[float] = field(default_factory=list)
+    turn_overshoot_m: list[tuple[float, float]] = field(default_factory=list)  # (turn deg, m)
+    _air_z: float | None = None
+    _air_x: float | None = None
+    _turn: dict | None = None
+    _track_since_s: float | None = None
+
+    def observe(self, s: State, c: MissionController) -> None:
+        """Take one controller tick.
+
+        Parameters
+        ----------
+        s : State
+            Truth state.
+        c : MissionController
+            The controller after its update.
+        """
+        mode = c.modes.mode
+        x, z = float(s.position_m[0]), float(s.position_m[2])
+        if mode.stage == "takeoff":
+            if mode.section == "rotation":
+                if any(s.weight_on_wheels[:3]):
+                    self._air_z = None
+                elif self._air_z is None:
+                    self._air_z, self._air_x = z, x
+            elif mode.section == "climb-out":
+                if math.isnan(self.liftoff_z_m) and self._air_z is not None:
+                    self.liftoff_z_m, self.liftoff_x_m = self._air_z - self.z0_m, self._air_x
+                self.climb_out_dz_m.append(z - self.z0_m)
+            return
+        if math.isnan(self.climb_out_end_dz_m) and self.climb_out_dz_m:
+            self.climb_out_end_dz_m = self.climb_out_dz_m[-1]
+        leg = c.active_leg
+        if leg is None:
+            return
+        _, cross = leg.geometry(x, z)
+        # The turn in progress: the largest excursion beyond the new leg on the outside.
+        if mode.phase == "turn" and (self._turn is None or self._turn["leg"] != c.leg_index):
+            prev = c.legs[c.leg_index - 1]
+            self._close_turn()
+            self._turn = {"leg": c.leg_index, "turn": wrap(leg.course_rad - prev.course_rad),
+                          "over": 0.0}
+        if self._turn is not None and self._turn["leg"] == c.leg_index:
+            outside = -cross if self._turn["turn"] > 0 else cross
+            self._turn["over"] = max(self._turn["over"], outside)
+        if mode.phase == "track":
+            if self._track_since_s is None:
+                self._track_since_s = s.t_s
+            if leg.stage == "route" and s.t_s - self._track_since_s >= SETTLE_AFTER_TURN_S and (
+                c.leg_index > 0
+            ):
+                self.straight_xt_m.append(cross)
+        else:
+            self._track_since_s = None
+
+    def _close_turn(self) -> None:
+        if self._turn is not None:
+            self.turn_overshoot_m.append((math.degrees(self._turn["turn"]), self._turn["over"]))
+            self._turn = None
+
+    def figures(self) -> dict:
+        """The mission's figures (SI, units in the keys)."""
+        self._close_turn()
+        co = np.asarray(self.climb_out_dz_m)
+        xt = np.asarray(self.straight_xt_m)
+        return {
+            "liftoff_x_m": self.liftoff_x_m,
+            "liftoff_dz_m": self.liftoff_z_m,
+            "climb_out_max_abs_dz_m": float(np.max(np.abs(co))) if co.size else math.nan,
+            "climb_out_end_dz_m": self.climb_out_end_dz_m,
+            "straight_leg_xt_rms_m": float(np.sqrt(np.mean(xt**2))) if xt.size else math.nan,
+            "straight_leg_xt_max_m": float(np.max(np.abs(xt))) if xt.size else math.nan,
+            "straight_leg_samples": int(xt.size),
+            "turns": [{"turn_deg": t, "overshoot_m": o} for t, o in self.turn_overshoot_m],
+        }
+
+
+class _MissionFlight(loop._Flight):
+    """The loop's flight with a ground start and the mission controller."""
+
+    def __init__(self, scenario: Scenario, profile: AirframeProfile, mission: Mission,
+                 record: bool):
+        super().__init__(scenario, profile, record)
+        # The loop's constructor trimmed the aircraft on the approach; restart it on the
+        # runway, and fly the mission controller from there.
+        self.state = self.model.reset_on_ground(
+            mission.home_x_m, mission.home_z_m, profile.takeoff["flap_setting"],
+            scenario.wind_runway_m_s(),
+        )
+        self.controller = MissionController(profile, scenario.runway, mission)
+        self.controller.modes.start(self.state.t_s, self.controller.modes.mode)
+        if self.gusts is not None:
+            self.gusts.t_start_s = self.state.t_s
+        self.judge = loop._Judge(profile, scenario)
+        self.mission_watch = MissionWatch(z0_m=mission.home_z_m)
+        self._armed_watch_m = self.touchdown_watch_m
+        self.touchdown_watch_m = -math.inf
+
+    def step(self) -> None:
+        super().step()
+        self.mission_watch.observe(self.state, self.controller)
+        if self.controller.landing is not None:
+            self.touchdown_watch_m = self._armed_watch_m
+
+
+@dataclass
+class MissionResult:
+    """A mission run: the loop's run result and the mission's figures.
+
+    Parameters
+    ----------
+    run : RunResult
+        Summary, verdict of the landing, time series and events.
+    figures : dict
+        Take-off and route figures (:meth:`MissionWatch.figures`).
+    """
+
+    run: RunResult
+    figures: dict
+
+
+def run_mission(
+    mission: Mission, seed: int = 0, record: bool = True, progress=None,
+    wall_limit_s: float | None = None, run_index: int | None = None,
+) -> MissionResult:
+    """Fly a mission from brake release to a full stop, a failure or the time limit.
+
+    Parameters
+    ----------
+    mission : Mission
+    seed : int
+        The run's seed.
+    record : bool
+        Keep the time series.
+    progress : callable or None
+        Called as ``progress(sim_time_s, stage)`` about once per simulated second.
+    wall_limit_s : float or None
+        Give up after this much wall time [s].
+    run_index : int or None
+        Index within a campaign.
+    """
+    wall0 = time.perf_counter()
+    scenario = mission_scenario(mission, seed, run_index)
+    profile = load_profile(scenario.aircraft)
+    base = {
+        "success": False,
+        "reason": "",
+        "aircraft": profile.name,
+        "runway_heading_deg": scenario.runway.heading_deg,
+        "aim_point_x_m": profile.approach.aim_point_x_m,
+        "seed": scenario.seed,
+        "navigator": scenario.navigator,
+        "turbulence": scenario.turbulence.label(),
+        "wind_speed_m_s": scenario.wind_speed_m_s,
+        "wind_from_deg_true": scenario.wind_from_deg_true,
+        "runway_length_m": scenario.runway.length_m,
+        "runway_width_m": scenario.runway.width_m,
+    }
+    flight = None
+    try:
+        flight = _MissionFlight(scenario, profile, mission, record)
+        next_progress_s = 1.0
+        while True:
+            flight.step()
+            t_s = flight.state.t_s
+            if progress is not None and t_s >= next_progress_s:
+                progress(t_s, flight.controller.modes.stage)
+                next_progress_s += 1.0
+            reason = flight.outcome()
+            if reason is None:
+                reason = loop._limit_reason(flight, wall0, wall_limit_s)
+            if reason is not None:
+                break
+        summary, verdict = loop._summary(flight, base, reason)
+        summary["wall_time_s"] = time.perf_counter() - wall0
+        result = RunResult(
+            summary=summary,
+            verdict=verdict,
+            series=flight.recorder.arrays() if flight.recorder is not None else {},
+            events=loop._events(flight),
+        )
+    except TrimError as exc:
+        result = loop._failed(base, f"trim failed: {exc}", wall0)
+    except Exception as exc:  # a crashed module is a recorded failure, not a crash
+        tb = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        result = loop._failed(base, f"exception: {tb}", wall0)
+    figures = flight.mission_watch.figures() if flight is not None else {}
+    return MissionResult(run=result, figures=figures)
