@@ -207,8 +207,10 @@ class MissionController:
             return
         nxt = self.legs[self.leg_index + 1]
         turn = wrap(nxt.course_rad - leg.course_rad)
-        lead = turn_lead_m(max(nav.ground_speed_m_s, 1.0), self.profile.gain("roll_limit_rad"),
-                           turn)
+        vg = max(nav.ground_speed_m_s, 1.0)
+        # The arc's lead, plus the ground covered while the bank builds up.
+        lead = turn_lead_m(vg, self.profile.gain("roll_limit_rad"), turn) + vg * (
+            self.profile.takeoff["route_roll_in_s"])
         if to_go <= lead:
             self.leg_index += 1
             self.leg_switches.append((t, self.leg_index))

@@ -30,6 +30,9 @@ from autoland.flight.profile import AirframeProfile
 from autoland.flight.state import Controls
 from autoland.nav.base import NavEstimate
 
+# The cross-track integral runs only with the ground track this close to the leg's course.
+ON_COURSE_RAD = math.radians(3.0)
+
 
 @dataclass(frozen=True, slots=True)
 class Leg:
@@ -243,10 +246,12 @@ class RouteLaw:
         to_go, cross = leg.geometry(x, z)
         cmd.to_go_m, cmd.cross_track_m = to_go, cross
         # Vector field toward the leg, with a slow integral on the standing offset that roll
-        # trim and sideslip leave; only near the leg, so that a turn does not wind it up.
+        # trim and sideslip leave; only on the leg and on its course, so that the roll-out of
+        # a turn does not wind it up (it would carry the aircraft through the leg after it).
         chi_max = t["route_track_max_rad"]
         k_xt = t["k_route_xt_per_m"]
-        if abs(cross) < 0.5 / k_xt:
+        on_course = abs(wrap(nav.track_rad - leg.course_rad)) < ON_COURSE_RAD
+        if on_course and abs(cross) < 0.2 / k_xt:
             self.xt_integral = clamp(self.xt_integral + t["ki_route_xt_per_m_s"] * cross * dt,
                                      -0.1, 0.1)
         cmd.track_rad = wrap(leg.course_rad - chi_max * (2.0 / math.pi) * math.atan(k_xt * cross)

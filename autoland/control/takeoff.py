@@ -6,8 +6,9 @@
 - Rotation at the profile's rotation speed: the pitch command rises at the rotation rate to the
   lift-off attitude, on the elevator's pitch loop.
 - Climb-out: full thrust, the lift-off attitude until the climb speed, then pitch for it
-  (pitch up when faster; down only below the rotation speed; bounded), wings-level track hold along the runway: a vector field on the lateral offset with
-  a small bank limit, the yaw damper coordinating.
+  (pitch up when faster; down only below the rotation speed; bounded); wings-level track
+  hold along the runway: a vector field on the lateral offset with a small bank limit, the
+  yaw damper coordinating.
 
 Gains and speeds come from the airframe profile's ``[takeoff]`` and ``[gains]`` tables.
 """
@@ -128,7 +129,7 @@ class TakeoffLaw:
     def _centreline(self, nav: NavEstimate) -> tuple[float, float]:
         """Rudder and nose-wheel steering that hold the centreline (runway heading + a
         bounded correction toward the line) [-]."""
-        t, g = self.t, self.g
+        t = self.t
         dz = nav.position_m[2] - self.z0
         vz = nav.velocity_m_s[2]
         hmax = t["centreline_heading_max_rad"]

@@ -98,6 +98,7 @@ TAKEOFF_KEYS = (
     "ki_route_xt_per_m_s",
     "k_route_height_rad_per_m",
     "route_gamma_max_rad",
+    "route_roll_in_s",
 )
 # Route points must sit at least this many turn radii apart beyond the turns' lead distances,
 # so that the track settles on a leg before the next turn begins.
