@@ -3,7 +3,8 @@
 ```toml
 name = "short-circuit"
 aircraft = "autoland-uav"        # airframe profile (name or path); default autoland-uav
-navigator = "truth"              # truth, noisy or gps-ins
+navigator = "truth"              # truth, noisy, gps-ins, vision-ins or vision-gps-ins
+vision_fidelity = "analytic"     # the vision navigators' camera: analytic or pixels
 max_time_s = 1500.0
 
 [home]                           # the runway, and where the take-off roll starts on it
@@ -35,6 +36,7 @@ policy = "return-home"           # return-home, hold or land (when navigation de
 wind_speed_m_s = 6.0
 wind_from_deg_true = 180.0
 turbulence = "mil-light"         # a preset name or "none"
+visibility_m = 2000.0            # meteorological visibility (vision navigators)
 
 [gps_event]                      # optional: a GPS jam or spoof
 kind = "jam"                     # jam or spoof
@@ -64,7 +66,8 @@ class MissionError(ValueError):
     """A mission file is malformed: the message names the file, the key and what is accepted."""
 
 
-NAVIGATORS = ("truth", "noisy", "gps-ins")
+NAVIGATORS = ("truth", "noisy", "gps-ins", "vision-ins", "vision-gps-ins")
+VISION_FIDELITIES = ("analytic", "pixels")
 FALLBACK_POLICIES = ("return-home", "hold", "land")
 GPS_EVENT_KINDS = ("jam", "spoof")
 # Take-off keys a profile must have for a mission (``[takeoff]``, angles in radians).
@@ -172,6 +175,10 @@ class Mission:
         ``return-home``, ``hold`` or ``land``.
     navigator : str
         Navigator name.
+    vision_fidelity : str
+        Camera model of the vision navigators: ``analytic`` or ``pixels``.
+    visibility_m : float or None
+        Meteorological visibility [m]; None: the vision chain's default.
     wind_speed_m_s : float
         Steady wind [m/s].
     wind_from_deg_true : float or None
@@ -196,6 +203,8 @@ class Mission:
     faf_distance_m: float = 2000.0
     fallback_policy: str = "return-home"
     navigator: str = "truth"
+    vision_fidelity: str = "analytic"
+    visibility_m: float | None = None
     wind_speed_m_s: float = 0.0
     wind_from_deg_true: float | None = None
     turbulence: str | None = None
@@ -204,15 +213,15 @@ class Mission:
     source: Path | None = field(default=None, compare=False)
 
 
-_TOP_KEYS = {"name", "aircraft", "navigator", "max_time_s", "home", "route", "approach",
-             "fallback", "environment", "gps_event"}
+_TOP_KEYS = {"name", "aircraft", "navigator", "vision_fidelity", "max_time_s", "home", "route",
+             "approach", "fallback", "environment", "gps_event"}
 _HOME_KEYS = {"latitude_deg", "longitude_deg", "elevation_m", "runway_heading_deg",
               "runway_length_m", "runway_width_m", "x_m", "z_m"}
 _ROUTE_KEYS = {"terrain_clearance_m", "waypoint"}
 _WAYPOINT_KEYS = {"x_m", "z_m", "height_m", "speed_m_s"}
 _APPROACH_KEYS = {"faf_distance_m"}
 _FALLBACK_KEYS = {"policy"}
-_ENVIRONMENT_KEYS = {"wind_speed_m_s", "wind_from_deg_true", "turbulence"}
+_ENVIRONMENT_KEYS = {"wind_speed_m_s", "wind_from_deg_true", "turbulence", "visibility_m"}
 _GPS_KEYS = {"kind", "time_s", "distance_from_home_m", "spoof_rate_m_s"}
 
 
@@ -371,6 +380,10 @@ def load_mission(path: str | Path) -> Mission:
         faf_distance_m=faf,
         fallback_policy=policy,
         navigator=navigator,
+        vision_fidelity=r.choice(raw, "vision_fidelity", "", VISION_FIDELITIES, "analytic"),
+        visibility_m=(r.number(raw["environment"], "visibility_m", "environment", None, 50.0,
+                               100000.0, " m") if "visibility_m" in raw.get("environment", {})
+                      else None),
         wind_speed_m_s=wind,
         wind_from_deg_true=wind_from,
         turbulence=turbulence,
@@ -416,9 +429,9 @@ def _gps_event(raw: dict, r: _Reader, navigator: str) -> GpsEvent | None:
     if has_d:
         raise r.fail("gps_event.distance_from_home_m", "not flown by the mission loop yet; "
                                                         "give gps_event.time_s")
-    if navigator != "gps-ins":
+    if navigator not in ("gps-ins", "vision-gps-ins"):
         raise r.fail("gps_event", f"navigator {navigator!r} has no GPS: expected "
-                                  "navigator = \"gps-ins\"")
+                                  "navigator = \"gps-ins\" or \"vision-gps-ins\"")
     return GpsEvent(
         kind=kind,
         time_s=r.number(ge, "time_s", "gps_event", 0.0, 0.0, 7200.0, " s") if has_t else None,

@@ -11,10 +11,11 @@ truth for the mission's own figures.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 import traceback
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -27,6 +28,7 @@ from autoland.mission.config import Mission
 from autoland.sim import loop
 from autoland.sim.result import RunResult
 from autoland.sim.scenario import Scenario, TurbulenceSpec
+from autoland.sim.vision import VisionConfig
 
 # Straight-leg figures leave out this long after a turn's roll-out: the track is on course
 # but the cross-track offset the turn left is still being flown out.
@@ -49,8 +51,16 @@ def mission_scenario(mission: Mission, seed: int = 0, run_index: int | None = No
     if ev is not None:
         nav_options["faults"] = {"gps_fault": ev.kind, "start": {"time_s": ev.time_s},
                                  "rate_m_s": ev.spoof_rate_m_s}
+    defaults = VisionConfig()
+    vision = dataclasses.replace(
+        defaults,
+        fidelity=mission.vision_fidelity,
+        visibility_m=mission.visibility_m if mission.visibility_m is not None
+        else defaults.visibility_m,
+    )
     return Scenario(
         aircraft=mission.aircraft,
+        vision=vision,
         runway=mission.runway,
         wind_speed_m_s=mission.wind_speed_m_s,
         wind_from_deg_true=mission.wind_from_deg_true,
@@ -63,7 +73,6 @@ def mission_scenario(mission: Mission, seed: int = 0, run_index: int | None = No
     )
 
 
-@dataclass
 class MissionWatch:
     """Take-off and route figures measured against truth.
 
@@ -73,17 +82,18 @@ class MissionWatch:
         The centreline offset the take-off holds (the home point's) [m].
     """
 
-    z0_m: float = 0.0
-    liftoff_z_m: float = math.nan
-    liftoff_x_m: float = math.nan
-    climb_out_dz_m: list[float] = field(default_factory=list)
-    climb_out_end_dz_m: float = math.nan
-    straight_xt_m: list[float] = field(default_factory=list)
-    turn_overshoot_m: list[tuple[float, float]] = field(default_factory=list)  # (turn deg, m)
-    _air_z: float | None = None
-    _air_x: float | None = None
-    _turn: dict | None = None
-    _track_since_s: float | None = None
+    def __init__(self, z0_m: float = 0.0):
+        self.z0_m = z0_m
+        self.liftoff_z_m = math.nan
+        self.liftoff_x_m = math.nan
+        self.climb_out_dz_m: list[float] = []
+        self.climb_out_end_dz_m = math.nan
+        self.straight_xt_m: list[float] = []
+        self.turn_overshoot_m: list[tuple[float, float]] = []  # (turn deg, overshoot m)
+        self._air_z: float | None = None
+        self._air_x: float | None = None
+        self._turn: dict | None = None
+        self._track_since_s: float | None = None
 
     def observe(self, s: State, c: MissionController) -> None:
         """Take one controller tick.
