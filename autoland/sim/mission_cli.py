@@ -11,7 +11,8 @@ import click
 
 
 def fly_mission(mission_file: str, seed: int, out_dir: str, no_plot: bool, quiet: bool) -> None:
-    """Load, fly and report a mission; write summary.json, mission.json and the series.
+    """Load, fly and report a mission; write summary.json, mission.json, the series and
+    mission.png.
 
     Parameters
     ----------
@@ -49,7 +50,11 @@ def fly_mission(mission_file: str, seed: int, out_dir: str, no_plot: bool, quiet
     if not quiet and sys.stderr.isatty():
         click.echo("", err=True)
     run, fig = result.run, result.figures
-    paths = run.write(out_dir, plot=not no_plot)
+    paths = run.write(out_dir, plot=False)
+    if not no_plot and run.series:
+        paths["plot"] = Path(out_dir) / "mission.png"
+        plot_mission(run.series, f"{mission.name}: {'landed' if run.success else run.reason}",
+                     paths["plot"])
     mission_json = Path(out_dir) / "mission.json"
     mission_json.write_text(json.dumps({"mission": mission.name, "seed": seed, **fig},
                                        indent=2, allow_nan=True))
@@ -71,3 +76,42 @@ def fly_mission(mission_file: str, seed: int, out_dir: str, no_plot: bool, quiet
                f"{', '.join(str(p) for p in [*paths.values(), mission_json])}")
     if not run.success:
         sys.exit(1)
+
+
+def plot_mission(series: dict, title: str, path: str | Path) -> None:
+    """The ground track (runway frame, coloured by stage) and the height over time.
+
+    Parameters
+    ----------
+    series : dict
+        The run's time series (:class:`~autoland.sim.recorder.Recorder` columns).
+    title : str
+        Plot title.
+    path : str or Path
+        Output PNG.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from autoland.sim.recorder import STAGES
+
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 10), height_ratios=(3, 1),
+                                      constrained_layout=True)
+    stage = series["stage"].astype(int)
+    for k in np.unique(stage):
+        sel = stage == k
+        top.plot(series["z_m"][sel], series["x_m"][sel], ".", ms=1.5, label=STAGES[k])
+        bottom.plot(series["t_s"][sel], series["height_agl_m"][sel], ".", ms=1.5)
+    top.plot([0, 0], [0, 1200], "k-", lw=3, label="runway")
+    top.set_aspect("equal")
+    top.set_xlabel("Z, right of the centreline [m]")
+    top.set_ylabel("X, along the landing direction [m]")
+    top.legend(markerscale=8, fontsize=8)
+    top.set_title(title)
+    bottom.set_xlabel("time [s]")
+    bottom.set_ylabel("height above ground [m]")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

@@ -168,7 +168,9 @@ def plot_approach(
             ax.axvline(td, color="k", lw=0.8, ls=":")
         axes[2].plot([td], [m["touchdown_z_m"]], "kv", label="touchdown")
         axes[2].legend(loc="upper right")
-    handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in _STAGE_COLOURS.values()]
-    axes[1].legend(handles, list(_STAGE_COLOURS), loc="upper left", ncol=5, fontsize=8)
+    # The stages this run passed through, in the hierarchy's order.
+    present = [st for st in _STAGE_COLOURS if STAGES.index(st) in set(stage_idx.tolist())]
+    handles = [plt.Rectangle((0, 0), 1, 1, color=_STAGE_COLOURS[st]) for st in present]
+    axes[1].legend(handles, present, loc="upper left", ncol=5, fontsize=8)
     fig.savefig(path, dpi=110)
     plt.close(fig)
