@@ -158,6 +158,7 @@ class MissionWatch:
             "liftoff_dz_m": self.liftoff_z_m,
             "climb_out_max_abs_dz_m": float(np.max(np.abs(co))) if co.size else math.nan,
             "climb_out_end_dz_m": self.climb_out_end_dz_m,
+            "climb_out_dz_m": [float(v) for v in co[::30]],  # every half second
             "straight_leg_xt_rms_m": float(np.sqrt(np.mean(xt**2))) if xt.size else math.nan,
             "straight_leg_xt_max_m": float(np.max(np.abs(xt))) if xt.size else math.nan,
             "straight_leg_samples": int(xt.size),
