@@ -3,15 +3,18 @@
 - Take-off in a steady crosswind (default 6 m/s straight across from the right) with
   ``mil-light`` turbulence, on each airframe's short mission: the lift-off's lateral offset
   from the centreline (truth CG), and the lateral offset along the climb-out (lift-off to the
-  climb-out height): its 3σ across runs at the climb-out's end, and the largest |ΔZ| of any
-  run. Each run stops at the climb-out height.
+  climb-out height): its 3σ across runs at the climb-out's end and over every climb-out
+  sample of every run, and the largest |ΔZ| of any run. Each run stops at the climb-out
+  height.
 - Route flight in ``mil-light`` with a 5 m/s wind: the cross-track RMS on straight route legs
   (from 10 s after a turn's roll-out to the next turn) and each 90° turn's overshoot beyond
   the new leg on the outside. Each run stops over the final approach fix.
 
 Usage:
 
-    python benchmarks/mission_figures.py [--runs 20] [--crosswind 6] [--route-runs 10]
+    python benchmarks/mission_figures.py [--runs 20] [--crosswind 6] [--route-runs 6]
+
+(``--route-runs 0``: the take-off figures only.)
 
 Appends to ``benchmarks/results/missions.txt``.
 """
@@ -58,7 +61,7 @@ def fly(mission, seed: int, until: str) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=20)
-    ap.add_argument("--route-runs", type=int, default=10)
+    ap.add_argument("--route-runs", type=int, default=6)
     ap.add_argument("--crosswind", type=float, default=6.0)
     args = ap.parse_args()
     lines = [f"\n# mission figures ({machine_line()}), truth navigation, mil-light\n"]
@@ -69,11 +72,16 @@ def main() -> None:
         lo = np.array([r["liftoff_dz_m"] for r in runs])
         end = np.array([r["climb_out_end_dz_m"] for r in runs])
         mx = np.array([r["climb_out_max_abs_dz_m"] for r in runs])
+        pooled = np.concatenate([r["climb_out_dz_m"] for r in runs])
         lines.append(
             f"{name}: take-off, {args.crosswind:g} m/s crosswind, {args.runs} seeds: lift-off "
             f"|dZ| max {np.max(np.abs(lo)):.2f} m (mean {np.mean(lo):+.2f}, sd {np.std(lo):.2f});"
             f" climb-out end dZ mean {np.mean(end):+.2f} m, 3 sd {3 * np.std(end):.2f} m; "
-            f"climb-out max |dZ| over runs {np.max(mx):.2f} m\n")
+            f"all climb-out samples dZ mean {np.mean(pooled):+.2f} m, 3 sd "
+            f"{3 * np.std(pooled):.2f} m; climb-out max |dZ| over runs {np.max(mx):.2f} m\n")
+        if args.route_runs == 0:
+            print(lines[-1], end="", flush=True)
+            continue
         m = dataclasses.replace(base, wind_speed_m_s=5.0, turbulence="mil-light")
         routes = [fly(m, seed, "route") for seed in range(args.route_runs)]
         rms = np.array([r["straight_leg_xt_rms_m"] for r in routes])
