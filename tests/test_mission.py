@@ -177,3 +177,23 @@ def test_calm_air_take_off_and_route_figures(flown):
     nineties = [t for t in f["turns"] if abs(abs(t["turn_deg"]) - 90.0) < 1.0]
     assert len(nineties) >= 2
     assert max(t["overshoot_m"] for t in nineties) < 6.0
+
+
+
+def test_tail_strike_on_the_take_off_ends_the_run(tmp_path):
+    # The loop's judge watches contacts only from the approach on; on the take-off roll the
+    # mission flight must end the run itself when the tail bumper reports contact. The
+    # bumper's contact flag is JSBSim's (the flight model's tests); here it is forced on.
+    from autoland.flight.profile import load_profile
+    from autoland.sim.mission_loop import _MissionFlight, mission_scenario
+
+    mission = load_mission(_write(tmp_path, SHORT))
+    scenario = mission_scenario(mission)
+    flight = _MissionFlight(scenario, load_profile(scenario.aircraft), mission, record=False)
+    for _ in range(60):
+        flight.step()
+    assert flight.outcome() is None and flight.controller.modes.stage == "takeoff"
+    real = flight.model.contacts
+    flight.model.contacts = lambda: (True, True, True, True) + real()[4:]
+    flight.step()
+    assert flight.outcome() == "tail strike on the take-off"

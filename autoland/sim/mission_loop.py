@@ -190,6 +190,14 @@ class _MissionFlight(loop._Flight):
     def step(self) -> None:
         super().step()
         self.mission_watch.observe(self.state, self.controller)
+        # The judge watches contacts from the approach on; on the take-off a tail or wing-tip
+        # contact ends the run here.
+        wow = self.state.weight_on_wheels
+        if self.controller.modes.stage == "takeoff" and not self.judge.failure:
+            if wow[3]:
+                self.judge.failure = "tail strike on the take-off"
+            elif wow[4] or wow[5]:
+                self.judge.failure = "wing-tip strike on the take-off"
         if self.controller.landing is not None:
             self.touchdown_watch_m = self._armed_watch_m
 
