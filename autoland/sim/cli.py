@@ -196,6 +196,10 @@ def _check_turbulence(preset, sigma, length) -> TurbulenceSpec:
     help="Video frame rate [frames/s] (default 15).",
 )
 @click.option("--quiet", is_flag=True, help="No progress line.")
+@click.option("--mission", type=click.Choice(["landing", "formation"]), default="landing",
+              show_default=True, help="Landing approach, or formation flight on a leader.")
+@click.option("--formation", "formation_file", default=None, metavar="FILE",
+              help="Formation set-up TOML (leader track, station; --mission formation).")
 def cli(
     aircraft,
     wind_speed,
@@ -223,9 +227,20 @@ def cli(
     video_path,
     video_fps,
     quiet,
+    mission,
+    formation_file,
 ):
     """Fly one approach to a full stop (or a go-around) and write summary.json,
     timeseries.parquet and approach.png into --out."""
+    if mission == "formation" or formation_file is not None:
+        if mission != "formation":
+            raise click.UsageError("--formation goes with --mission formation")
+        if sigma is not None or length is not None:
+            raise click.UsageError("--mission formation takes --turbulence PRESET, not --sigma")
+        from autoland.formation.cli import fly_formation
+
+        fly_formation(formation_file, turbulence, navigator, seed, out_dir, quiet)
+        return
     from autoland.campaign.cli import check_writable
     from autoland.check import CheckError, check_profile
 

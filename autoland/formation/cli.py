@@ -1,0 +1,95 @@
+"""``autoland fly --mission formation``: one formation run, its summary and time series."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from autoland.formation.config import FormationConfig, FormationError, load_formation
+
+NAVIGATORS = ("truth",)
+
+
+def check_formation(path: str | None) -> FormationConfig:
+    """The formation set-up of ``path`` (None: the defaults), checked against its airframes.
+
+    Parameters
+    ----------
+    path : str or None
+        A formation TOML file.
+
+    Raises
+    ------
+    click.BadParameter
+        Naming ``--formation``, the file, the key and what is accepted.
+    """
+    from autoland.check import CheckError, check_profile
+
+    try:
+        cfg = load_formation(path)
+        profiles = []
+        for role, name in (("leader", cfg.leader_aircraft), ("follower", cfg.follower_aircraft)):
+            try:
+                profiles.append(check_profile(name))
+            except CheckError as exc:
+                raise FormationError(f"{cfg.source}: {role}.aircraft: {exc}") from None
+        cfg.check(*profiles)
+    except FormationError as exc:
+        raise click.BadParameter(str(exc), param_hint="--formation") from None
+    return cfg
+
+
+def fly_formation(
+    formation: str | None,
+    turbulence: str | None,
+    navigator: str,
+    seed: int,
+    out_dir: str,
+    quiet: bool,
+) -> None:
+    """Check the input, fly one formation run, write its outputs and print its summary.
+
+    Parameters
+    ----------
+    formation : str or None
+        Formation TOML file (None: the defaults of :class:`FormationConfig`).
+    turbulence : str or None
+        Turbulence preset (None: paper).
+    navigator : str
+        Relative navigation source (``truth``).
+    seed : int
+        Run seed.
+    out_dir : str
+        Output folder.
+    quiet : bool
+        No progress line.
+    """
+    from autoland.campaign.cli import check_writable
+    from autoland.check import CheckError, check_turbulence
+
+    if navigator not in NAVIGATORS:
+        raise click.BadParameter(
+            f"{navigator!r}: the formation mission flies on: {', '.join(NAVIGATORS)}",
+            param_hint="--nav",
+        )
+    cfg = check_formation(formation)
+    turbulence = "paper" if turbulence is None else turbulence
+    if turbulence != "none":
+        try:
+            check_turbulence(turbulence)
+        except CheckError as exc:
+            raise click.BadParameter(str(exc), param_hint="--turbulence") from None
+    check_writable(Path(out_dir), "--out")
+    from autoland.formation.run import run
+
+    if not quiet and sys.stderr.isatty():
+        click.echo("  flying the formation ...", err=True)
+    result = run(cfg, turbulence=turbulence, seed=seed)
+    paths = result.write(out_dir)
+    for line in result.summary_lines():
+        click.echo(line)
+    click.echo(f"  wrote {', '.join(str(p) for p in paths.values())}")
+    if not result.success:
+        sys.exit(1)
