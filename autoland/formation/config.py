@@ -7,7 +7,7 @@ key and what is accepted.
 ```
 [leader]
 aircraft = "autoland-uav"   # airframe profile
-speed_m_s = 22.0            # true airspeed held along the track
+speed_m_s = 26.0            # true airspeed held along the track
 height_m = 300.0            # above the runway plane
 [leader.track]
 straight_s = 60.0           # straight and level first
@@ -18,6 +18,9 @@ after_turn_s = 15.0         # straight again
 height_step_m = 2.0         # then a height change (+ up)
 step_rate_m_s = 0.5         # at this vertical speed
 after_step_s = 20.0         # and straight to the end
+[configuration]
+flaps = 0.0                 # both aircraft's flap setting (0 clean .. 1)
+stall_speed_m_s = 18.1      # 1 g stall speed at that setting (default: known airframes')
 [follower]
 aircraft = "autoland-uav"
 start_m = [-80.0, -1.0, 0.0]    # along, up, right of the leader, in its track axes
@@ -41,6 +44,9 @@ MAX_TRACK_GAMMA_DEG = 5.0
 # A turn needs this margin over the stall speed at its load factor (1.2 Vs, the usual
 # manoeuvring margin).
 TURN_STALL_MARGIN = 1.2
+# 1 g stall speeds of airframes clean (flaps 0) [m/s], for the formation's cruise
+# configuration: autoland-uav from its model README (lowest JSBSim trim, 18.1 m/s clean).
+CLEAN_STALL_SPEED_M_S = {"autoland-uav": 18.1}
 
 
 class FormationError(ValueError):
@@ -109,19 +115,51 @@ class FormationConfig:
         The trail station, same axes [m].
     min_separation_m : float
         Break away below this distance between the two reference points [m].
+    flaps : float
+        Both aircraft's flap setting, 0 (clean) .. 1 [-].
+    stall_speed_m_s : float or None
+        1 g stall speed at that setting [m/s]; None: the profile's at its approach flap
+        setting, or :data:`CLEAN_STALL_SPEED_M_S` clean.
     source : str
         Where it came from (a file path or "defaults"), for messages.
     """
 
     leader_aircraft: str = "autoland-uav"
-    leader_speed_m_s: float = 22.0
+    leader_speed_m_s: float = 26.0
     leader_height_m: float = 300.0
     track: LeaderTrack = field(default_factory=LeaderTrack)
     follower_aircraft: str = "autoland-uav"
     start_m: tuple[float, float, float] = (-80.0, -1.0, 0.0)
     station_m: tuple[float, float, float] = (-12.0, -1.0, 0.0)
     min_separation_m: float = 6.0
+    flaps: float = 0.0
+    stall_speed_m_s: float | None = None
     source: str = "defaults"
+
+    def stall_speed(self, profile: AirframeProfile) -> float:
+        """The 1 g stall speed of ``profile`` at :attr:`flaps` [m/s].
+
+        Parameters
+        ----------
+        profile : AirframeProfile
+            The airframe.
+
+        Raises
+        ------
+        FormationError
+            No stall speed is known for that airframe at that setting.
+        """
+        if self.stall_speed_m_s is not None:
+            return self.stall_speed_m_s
+        if self.flaps == profile.approach.flap_setting:
+            return profile.approach.stall_speed_m_s
+        if self.flaps == 0.0 and profile.name in CLEAN_STALL_SPEED_M_S:
+            return CLEAN_STALL_SPEED_M_S[profile.name]
+        raise FormationError(
+            f"{self.source}: configuration.stall_speed_m_s: needed for flaps {self.flaps:g} on "
+            f"the {profile.name} (known: its approach setting {profile.approach.flap_setting:g}"
+            f"{', and clean' if profile.name in CLEAN_STALL_SPEED_M_S else ''})"
+        )
 
     def check(self, leader: AirframeProfile, follower: AirframeProfile) -> None:
         """Raise :class:`FormationError` if the set-up cannot be flown by these airframes.
@@ -131,6 +169,16 @@ class FormationConfig:
         leader, follower : AirframeProfile
             The two airframes.
         """
+        if not 0.0 <= self.flaps <= 1.0:
+            raise FormationError(
+                f"{self.source}: configuration.flaps {self.flaps:g}: expected 0..1"
+            )
+        if self.stall_speed_m_s is not None and not self.stall_speed_m_s > 0.0:
+            raise FormationError(
+                f"{self.source}: configuration.stall_speed_m_s {self.stall_speed_m_s:g}: "
+                "expected > 0 m/s"
+            )
+        self.stall_speed(follower)
         self._check_track(leader)
         self._check_follower()
 
@@ -152,7 +200,7 @@ class FormationConfig:
             if not 0.0 <= value <= 3600.0:
                 raise FormationError(f"{src}: leader.track.{key} {value:g}: expected 0..3600 s")
         v = self.leader_speed_m_s
-        vs_turn = leader.approach.stall_speed_m_s / math.sqrt(math.cos(math.radians(t.bank_deg)))
+        vs_turn = self.stall_speed(leader) / math.sqrt(math.cos(math.radians(t.bank_deg)))
         v_min = TURN_STALL_MARGIN * vs_turn
         v_max = 1.5 * leader.approach.speed_m_s
         if not v_min <= v <= v_max:
@@ -263,15 +311,21 @@ def load_formation(path: str | Path | None) -> FormationConfig:
         raise FormationError(f"{src}: cannot read: {exc.strerror or exc}") from None
     except tomllib.TOMLDecodeError as exc:
         raise FormationError(f"{src}: not valid TOML: {exc}") from None
-    unknown = sorted(set(raw) - {"leader", "follower"})
+    unknown = sorted(set(raw) - {"leader", "follower", "configuration"})
     if unknown:
-        raise FormationError(f"{src}: {unknown[0]}: unknown key; expected leader, follower")
+        raise FormationError(
+            f"{src}: {unknown[0]}: unknown key; expected leader, follower, configuration"
+        )
+    conf = _table(src, raw, "configuration", {"flaps", "stall_speed_m_s"})
     lead = _table(src, raw, "leader", _LEADER_KEYS)
     fol = _table(src, raw, "follower", _FOLLOWER_KEYS)
     trk = _table(src, lead, "track", _TRACK_KEYS)
     kw: dict[str, Any] = {"source": src, "track": replace(cfg.track, **_track_values(src, trk))}
     kw.update(_leader_values(src, lead))
     kw.update(_follower_values(src, fol))
+    for key in ("flaps", "stall_speed_m_s"):
+        if key in conf:
+            kw[key] = _number(src, f"configuration.{key}", conf[key])
     return replace(cfg, **kw)
 
 

@@ -59,16 +59,26 @@ FOLLOWER_GAINS = {"k_gamma_per_s": 3.0, "gamma_rate_max_rad_s": math.radians(15.
 FOLLOWER_BANK_MARGIN_RAD = math.radians(10.0)
 
 
-def level_profile(profile: AirframeProfile) -> AirframeProfile:
-    """The profile with a level path, so that the flight model trims straight and level.
+def level_profile(profile: AirframeProfile, flaps: float, stall_speed_m_s: float
+                  ) -> AirframeProfile:
+    """The profile in the formation's configuration: a level path (the flight model trims
+    straight and level), the formation's flap setting and its stall speed.
 
     Parameters
     ----------
     profile : AirframeProfile
         An airframe profile (its approach figures trim on the glide path).
+    flaps : float
+        Flap setting [-].
+    stall_speed_m_s : float
+        Stall speed at that setting [m/s].
     """
     return dataclasses.replace(
-        profile, approach=dataclasses.replace(profile.approach, glide_path_rad=0.0)
+        profile,
+        approach=dataclasses.replace(
+            profile.approach, glide_path_rad=0.0, flap_setting=flaps,
+            stall_speed_m_s=stall_speed_m_s,
+        ),
     )
 
 
@@ -156,7 +166,7 @@ class _Ship:
         gains: dict[str, float] | None = None,
     ):
         self.profile = profile
-        self.model = FlightModel(level_profile(profile), runway, dt_s=1.0 / FDM_RATE_HZ)
+        self.model = FlightModel(profile, runway, dt_s=1.0 / FDM_RATE_HZ)
         self.state = self.model.reset(start)
         self.autopilot = Autopilot(
             profile,
@@ -230,6 +240,7 @@ def run(
     max_time_s : float, optional
         Stop after this simulated time [s] (default: the leader's track).
     """
+    # (a set-up that cannot be flown is refused by FormationConfig.check before this)
     wall0 = time.perf_counter()
     base = {
         "success": False,
@@ -256,6 +267,8 @@ def run(
 
 def _fly(config, turbulence, seed, run_index, max_time_s, base, wall0) -> FormationResult:
     lp, fp = load_profile(config.leader_aircraft), load_profile(config.follower_aircraft)
+    lp = level_profile(lp, config.flaps, config.stall_speed(lp))
+    fp = level_profile(fp, config.flaps, config.stall_speed(fp))
     runway = Runway()
     v = config.leader_speed_m_s
     h = config.leader_height_m
