@@ -231,3 +231,36 @@ def test_short_formation_run_holds_station_in_paper_turbulence():
     stages = [e.split(": ")[1].split(" ")[0] for e in r.events]
     assert stages[:3] == ["join/closure/close", "join/closure/converge", "station/trail/hold"]
     assert any("station/trail/turn" in e for e in r.events)
+
+
+def test_image_only_relative_fix_on_leader_tags_is_consistent():
+    """leader-5 seen from around the trail station (12 m behind, 1 m below, dispersed), 0.3 px
+    centroid noise: the SQPnP start plus one Newton step, with no prior, gives a 6-dof error
+    whose NEES over 200 frames has mean 6 within the two-sided 99 % chi-square bounds
+    (dof 6 × 200), i.e. the fix's covariance is honest at this range."""
+    from autoland import frames
+    from autoland.chi2 import chi2_quantile
+    from autoland.constellation import load_constellation
+    from autoland.formation.relnav import leader_relative_fix
+    from autoland.pose import model
+    from autoland.sensor.camera import camera_preset
+
+    tags = load_constellation("leader-5").positions_m
+    cam = camera_preset("swir-640").camera_matrix()
+    mount = load_profile("autoland-uav").mount
+    rng = np.random.default_rng(0)
+    nees = []
+    n = 200
+    for _ in range(n):
+        body = np.array([-12.0, -1.0, 0.0]) + rng.normal(0.0, [0.5, 0.3, 0.3])
+        ypr = np.radians(rng.normal(0.0, [2.0, 1.0, 3.0]))
+        pose = frames.camera_pose_from_body(body, ypr, mount)
+        cam_ypr = model.ypr_from_camera_dcm(pose.camera_from_runway)
+        uv, _ = model.project_pixels(model.params_from_pose(pose.position_m, cam_ypr), tags, cam)
+        fix = leader_relative_fix(uv + rng.normal(0.0, 0.3, uv.shape), tags, cam, mount)
+        assert fix.valid, fix.reason
+        e = np.concatenate([fix.position_m - pose.position_m,
+                            frames.wrap_angle(fix.ypr_rad - cam_ypr)])
+        nees.append(e @ np.linalg.solve(fix.covariance, e))
+    total = float(np.sum(nees))
+    assert chi2_quantile(6 * n, 0.005) < total < chi2_quantile(6 * n, 0.995), total / n
