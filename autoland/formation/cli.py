@@ -9,7 +9,9 @@ import click
 
 from autoland.formation.config import FormationConfig, FormationError, load_formation
 
-NAVIGATORS = ("truth",)
+# --nav values the formation mission takes, and the relative navigation each means: the
+# truth, or the leader's tags through the follower's camera, filtered (relnav.py).
+NAVIGATORS = {"truth": "truth", "vision-ins": "camera"}
 
 
 def check_formation(path: str | None) -> FormationConfig:
@@ -58,7 +60,7 @@ def fly_formation(
     turbulence : str or None
         Turbulence preset (None: paper).
     navigator : str
-        Relative navigation source (``truth``).
+        ``--nav``: ``truth`` or ``vision-ins`` (the camera on the leader's tags).
     seed : int
         Run seed.
     out_dir : str
@@ -86,7 +88,7 @@ def fly_formation(
 
     if not quiet and sys.stderr.isatty():
         click.echo("  flying the formation ...", err=True)
-    result = run(cfg, turbulence=turbulence, seed=seed)
+    result = run(cfg, turbulence=turbulence, seed=seed, navigation=NAVIGATORS[navigator])
     paths = result.write(out_dir)
     for line in result.summary_lines():
         click.echo(line)

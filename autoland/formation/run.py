@@ -24,7 +24,7 @@ from autoland.formation.autopilot import Autopilot
 from autoland.formation.config import FormationConfig
 from autoland.formation.field import FrozenGustField, PathIndex
 from autoland.formation.leader import LeaderPilot
-from autoland.formation.station import RelativeState, StationKeeper
+from autoland.formation.station import RelativeState, StationKeeper, station_error
 from autoland.rng import module_rngs, run_seed_sequence
 from autoland.sim.loop import TURBULENCE_ONSET_S, _gust_to_runway, _onset
 from autoland.turbulence import DrydenTurbulence, load_turbulence_preset
@@ -122,6 +122,14 @@ class FormationResult:
             f"  min separation {s['min_separation_m']:.2f} m; break-away: "
             f"{s['break_away_reason'] or 'none'}"
         )
+        if s.get("navigation") == "camera" and "camera_frames" in s:
+            ex, ey, ez = s["relnav_rms_m"]
+            lines.append(
+                f"  camera: {s['camera_fixes']}/{s['camera_frames']} frames with a fix, "
+                f"{s['tag_losses']} losses (longest {s['max_tag_loss_s']:.2f} s), fewest tags "
+                f"seen {s['min_tags_visible']}; relative position RMS error {ex:.3f} / "
+                f"{ey:.3f} / {ez:.3f} m (runway X, Y, Z)"
+            )
         lines.append(f"  {s['sim_time_s']:.1f} s simulated in {s['wall_time_s']:.2f} s")
         return lines
 
@@ -224,6 +232,7 @@ def run(
     seed: int = 0,
     run_index: int = 0,
     max_time_s: float | None = None,
+    navigation: str = "truth",
 ) -> FormationResult:
     """Fly one formation run.
 
@@ -239,6 +248,9 @@ def run(
         Run index within a campaign (the seed sequence's spawn key).
     max_time_s : float, optional
         Stop after this simulated time [s] (default: the leader's track).
+    navigation : str
+        Where the follower's relative state comes from: ``"truth"`` or ``"camera"`` (the
+        leader's tags through the follower's camera, :class:`CameraRelativeNavigator`).
     """
     # (a set-up that cannot be flown is refused by FormationConfig.check before this)
     wall0 = time.perf_counter()
@@ -253,9 +265,12 @@ def run(
         "station_m": list(config.station_m),
         "start_m": list(config.start_m),
         "min_separation_limit_m": config.min_separation_m,
+        "navigation": navigation,
     }
+    if navigation not in ("truth", "camera"):
+        raise ValueError(f"navigation {navigation!r}: expected 'truth' or 'camera'")
     try:
-        return _fly(config, turbulence, seed, run_index, max_time_s, base, wall0)
+        return _fly(config, turbulence, seed, run_index, max_time_s, base, wall0, navigation)
     except TrimError as exc:
         reason = f"trim failed: {exc}"
     except Exception as exc:  # a crashed module is a recorded failure
@@ -265,7 +280,32 @@ def run(
     return FormationResult(summary)
 
 
-def _fly(config, turbulence, seed, run_index, max_time_s, base, wall0) -> FormationResult:
+def _camera_navigator(follower_profile: AirframeProfile, rng: np.random.Generator):
+    from autoland.constellation import load_constellation
+    from autoland.formation.relnav import (
+        FORMATION_CAMERA_PITCH_RAD,
+        FORMATION_FOCAL_LENGTH_M,
+        CameraRelativeNavigator,
+    )
+    from autoland.frames import CameraMount
+    from autoland.sensor.camera import camera_preset
+
+    camera = dataclasses.replace(camera_preset("swir-640"), focal_length_m=FORMATION_FOCAL_LENGTH_M)
+    mount = CameraMount(
+        position_body_m=follower_profile.mount.position_body_m,
+        pitch_rad=FORMATION_CAMERA_PITCH_RAD,
+    )
+    return CameraRelativeNavigator(
+        load_constellation("leader-5").positions_m,
+        camera.camera_matrix(),
+        (camera.width_px, camera.height_px),
+        mount,
+        rng,
+    )
+
+
+def _fly(config, turbulence, seed, run_index, max_time_s, base, wall0, navigation
+         ) -> FormationResult:
     lp, fp = load_profile(config.leader_aircraft), load_profile(config.follower_aircraft)
     lp = level_profile(lp, config.flaps, config.stall_speed(lp))
     fp = level_profile(fp, config.flaps, config.stall_speed(fp))
@@ -306,6 +346,8 @@ def _fly(config, turbulence, seed, run_index, max_time_s, base, wall0) -> Format
         roll_limit_rad=follower_roll_limit,
     )
     keeper.start(t0)
+    camnav = _camera_navigator(fp, rngs["vision"]) if navigation == "camera" else None
+    nav_err: list[float] = []
     dt_fdm = 1.0 / FDM_RATE_HZ
     dt = dt_fdm * CONTROLLER_DIVISOR
     rows: dict[str, list] = {k: [] for k in (
@@ -314,24 +356,36 @@ def _fly(config, turbulence, seed, run_index, max_time_s, base, wall0) -> Format
         "segment_code", "gust_leader_w_m_s", "gust_follower_w_m_s", "s_leader_m",
         "s_follower_m", "leader_airspeed_m_s", "follower_airspeed_m_s",
         "leader_ground_speed_m_s", "follower_ground_speed_m_s", "follower_throttle",
-        "follower_speedbrake", "follower_speed_cmd_m_s")}
+        "follower_speedbrake", "follower_speed_cmd_m_s", "nav_err_along_m", "nav_err_up_m",
+        "nav_err_across_m")}
     stage_codes = {"join": 0, "station": 1, "break-away": 2}
     segment_codes = {"straight": 0, "turn": 1, "height-change": 2, "end": 3}
     min_sep = math.inf
     reason: str | None = None
     break_t: float | None = None
     limit_s = max_time_s if max_time_s is not None else math.inf
+    sep_nav_last = math.inf  # no separation the follower knows of before its first fix
     while True:
         ls, fs = leader.state, follower.state
         sep = float(np.linalg.norm(ls.position_m - fs.position_m))
         min_sep = min(min_sep, sep)
         lcmd = pilot.command(ls, dt)
-        rel = RelativeState.from_truth(ls, fs)
-        fcmd = keeper.update(rel, fs, sep)
+        truth_rel = RelativeState.from_truth(ls, fs)
+        if camnav is None:
+            rel, sep_nav = truth_rel, sep
+        else:
+            rel = camnav.update(ls, fs)
+            sep_nav = float(np.linalg.norm(rel.position_m)) if rel.valid else sep_nav_last
+            if rel.valid:
+                nav_err.append(rel.position_m - truth_rel.position_m)
+        sep_nav_last = sep_nav
+        fcmd = keeper.update(rel, fs, sep_nav)
         leader.model.apply(leader.autopilot.update(ls, lcmd, dt))
         fu = follower.autopilot.update(fs, fcmd, dt)
         follower.model.apply(fu)
-        e = keeper.error_m
+        # Station-keeping is scored on the truth; the keeper's own (estimated) error beside it.
+        e = station_error(truth_rel, config.station_m)
+        e_nav = keeper.error_m
         for k, val in (
             ("t_s", ls.t_s), ("err_along_m", e[0]), ("err_up_m", e[1]), ("err_across_m", e[2]),
             ("separation_m", sep), ("leader_bank_deg", math.degrees(ls.ypr_rad[2])),
@@ -347,6 +401,8 @@ def _fly(config, turbulence, seed, run_index, max_time_s, base, wall0) -> Format
             ("follower_ground_speed_m_s", math.hypot(fs.velocity_m_s[0], fs.velocity_m_s[2])),
             ("follower_throttle", fu.throttle), ("follower_speedbrake", fu.speedbrake),
             ("follower_speed_cmd_m_s", fcmd.speed_m_s),
+            ("nav_err_along_m", e_nav[0]), ("nav_err_up_m", e_nav[1]),
+            ("nav_err_across_m", e_nav[2]),
         ):
             rows[k].append(float(val))
         if keeper.modes.stage == "break-away" and break_t is None:
@@ -359,14 +415,7 @@ def _fly(config, turbulence, seed, run_index, max_time_s, base, wall0) -> Format
         path.add(leader.state.position_m, leader.s_m)
         follower.s_m = path.locate(follower.state.position_m)
         t = leader.state.t_s
-        for ship, who in ((leader, "leader"), (follower, "follower")):
-            st = ship.state
-            if not (np.all(np.isfinite(st.position_m)) and math.isfinite(st.airspeed_m_s)):
-                reason = f"numerical divergence ({who} NaN state)"
-            elif st.height_agl_m < 10.0:
-                reason = f"{who} below 10 m"
-            elif st.airspeed_m_s < 0.95 * ship.profile.approach.stall_speed_m_s:
-                reason = f"{who} stalled"
+        reason = _failure(leader, follower)
         if reason is not None:
             break
         if break_t is not None and t - break_t >= BREAK_AWAY_FLOWN_S:
@@ -380,6 +429,18 @@ def _fly(config, turbulence, seed, run_index, max_time_s, base, wall0) -> Format
             reason = "" if keeper.modes.stage == "station" else f"time limit in {keeper.modes.mode}"
             break
     series = {k: np.asarray(v_, dtype=float) for k, v_ in rows.items()}
+    if camnav is not None:
+        camnav.close(leader.state.t_s)
+        err = np.array(nav_err) if nav_err else np.full((1, 3), np.nan)
+        base = dict(
+            base,
+            camera_frames=camnav.frames,
+            camera_fixes=camnav.fixes,
+            min_tags_visible=camnav.visible_min,
+            max_tag_loss_s=max(camnav.losses_s, default=0.0),
+            tag_losses=len(camnav.losses_s),
+            relnav_rms_m=[float(x) for x in np.sqrt(np.nanmean(err**2, axis=0))],
+        )
     summary = dict(base)
     summary.update(_scores(series, keeper, t0))
     summary.update(
@@ -392,6 +453,19 @@ def _fly(config, turbulence, seed, run_index, max_time_s, base, wall0) -> Format
     )
     events = [f"{tr.t_s - t0:.2f} s: {tr.mode} ({tr.guard})" for tr in keeper.modes.log]
     return FormationResult(summary, series, events)
+
+
+def _failure(leader: _Ship, follower: _Ship) -> str | None:
+    """Why the run must stop after this tick (divergence, too low, stall), or None."""
+    for ship, who in ((leader, "leader"), (follower, "follower")):
+        st = ship.state
+        if not (np.all(np.isfinite(st.position_m)) and math.isfinite(st.airspeed_m_s)):
+            return f"numerical divergence ({who} NaN state)"
+        if st.height_agl_m < 10.0:
+            return f"{who} below 10 m"
+        if st.airspeed_m_s < 0.95 * ship.profile.approach.stall_speed_m_s:
+            return f"{who} stalled"
+    return None
 
 
 def _scores(series: dict, keeper: StationKeeper, t0: float) -> dict:

@@ -126,6 +126,11 @@ TURN_BANK_RAD = math.radians(5.0)  # station phase "turn" while the leader banks
 HEIGHT_CHANGE_M_S = 0.25  # station phase "height-change" while the leader climbs or sinks
 FIX_LOSS_MAX_S = 1.0  # break away when the relative fix has been lost this long
 BREAK_AWAY_BANK_RAD = math.radians(20.0)
+# The vertical and lateral corrections are at full gain within this range of the leader and
+# fall as 1/range beyond it (to a quarter): a camera fix's error grows with the square of the
+# range (~0.9 m vertical at 80 m, 1.5 cm at 12 m for leader-5), and at full gain the path loop
+# chased it far out in the join.
+FULL_GAIN_RANGE_M = 20.0
 
 
 class StationKeeper:
@@ -253,12 +258,14 @@ class StationKeeper:
         v_l = math.hypot(rel.velocity_m_s[0], rel.velocity_m_s[2])
         chi_rate = G0 * math.tan(clamp(rel.roll_rad, -1.2, 1.2)) / max(v_l, 1.0)
         e = self.error_m
+        scale = clamp(FULL_GAIN_RANGE_M / max(float(np.linalg.norm(rel.position_m)), 1.0),
+                      0.25, 1.0)
         v_des = rel.velocity_m_s + chi_rate * (st[0] * c - st[2] * a)
         v_des = (
             v_des
             + clamp(-g.k_along_per_s * e[0], -g.closure_max_m_s, g.closure_max_m_s) * a
-            + clamp(-g.k_up_per_s * e[1], -g.climb_max_m_s, g.climb_max_m_s) * up
-            + clamp(-g.k_across_per_s * e[2], -g.across_max_m_s, g.across_max_m_s) * c
+            + clamp(-scale * g.k_up_per_s * e[1], -g.climb_max_m_s, g.climb_max_m_s) * up
+            + clamp(-scale * g.k_across_per_s * e[2], -g.across_max_m_s, g.across_max_m_s) * c
         )
         speed_cmd = math.hypot(v_des[0], v_des[2])
         chi_cmd = math.atan2(v_des[2], v_des[0])

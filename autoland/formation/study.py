@@ -38,16 +38,22 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--seed", type=int, default=0, help="campaign seed (runs are its indices)")
     ap.add_argument("--turbulence", default="paper")
     ap.add_argument("--formation", default=None)
+    ap.add_argument("--navigation", choices=("truth", "camera"), default="truth")
     args = ap.parse_args(argv)
     cfg = load_formation(args.formation)
     rows = []
     for i in range(args.runs):
-        r = run(cfg, turbulence=args.turbulence, seed=args.seed, run_index=i)
+        r = run(cfg, turbulence=args.turbulence, seed=args.seed, run_index=i,
+                navigation=args.navigation)
         s = r.summary
         rows.append(s)
         figs = " ".join(f"{s.get(k, math.nan):.3f}" for k, _ in KEYS)
+        cam = ""
+        if args.navigation == "camera" and "max_tag_loss_s" in s:
+            cam = (f" longest tag loss {s['max_tag_loss_s']:.2f} s, relnav RMS "
+                   + "/".join(f"{x:.3f}" for x in s["relnav_rms_m"]) + " m")
         print(f"run {i:3d} {'ok ' if r.success else 'FAIL'} {figs} min-sep "
-              f"{s['min_separation_m']:.2f} m  {s['reason']}", flush=True)
+              f"{s['min_separation_m']:.2f} m{cam}  {s['reason']}", flush=True)
     print("columns: " + ", ".join(k for k, _ in KEYS))
     ok = sum(1 for s in rows if s["success"])
     print(f"{ok}/{len(rows)} runs held station without break-away")
@@ -58,6 +64,9 @@ def main(argv: list[str] | None = None) -> None:
               f"target <= {target} m met in {within}/{len(rows)}")
     seps = np.array([s["min_separation_m"] for s in rows])
     print(f"  min separation: worst {np.nanmin(seps):.2f} m (limit {cfg.min_separation_m:g} m)")
+    if args.navigation == "camera":
+        loss = np.array([s.get("max_tag_loss_s", np.nan) for s in rows], dtype=float)
+        print(f"  longest tag loss: {np.nanmax(loss):.2f} s (target <= 1 s)")
 
 
 if __name__ == "__main__":
