@@ -264,3 +264,32 @@ def test_image_only_relative_fix_on_leader_tags_is_consistent():
         nees.append(e @ np.linalg.solve(fix.covariance, e))
     total = float(np.sum(nees))
     assert chi2_quantile(6 * n, 0.005) < total < chi2_quantile(6 * n, 0.995), total / n
+
+
+def test_camera_navigator_tracks_a_leader_on_a_straight_line():
+    """Leader 12 m ahead and 1 m above, both at 26 m/s, the leader 0.5 m/s faster: after 4 s of
+    25 Hz frames the filtered relative position is within 5 cm (the 12 mm lens's single-frame
+    error at 12 m is ~3 cm, filtering lowers it) and the leader's velocity, started at the
+    follower's, within 0.5 m/s: twice the filter's steady-state velocity sigma
+    √(√2 q^¾ (R T)^¼) ≈ 0.25 m/s for q = 0.5 m²/s³, R = (3 cm)², T = 0.04 s. No frame is
+    lost and all five tags stay in view."""
+    from autoland.constellation import load_constellation
+    from autoland.formation.relnav import FORMATION_CAMERA_PITCH_RAD, CameraRelativeNavigator
+    from autoland.frames import CameraMount
+    from autoland.sensor.camera import camera_preset
+
+    camera = replace(camera_preset("swir-640"), focal_length_m=12e-3)
+    mount = CameraMount(position_body_m=(0.85, 0.0, 0.05), pitch_rad=FORMATION_CAMERA_PITCH_RAD)
+    nav = CameraRelativeNavigator(load_constellation("leader-5").positions_m,
+                                  camera.camera_matrix(), (camera.width_px, camera.height_px),
+                                  mount, np.random.default_rng(4))
+    v_f, v_l = np.array([26.0, 0.0, 0.0]), np.array([26.5, 0.0, 0.0])
+    for t in np.arange(0.0, 4.0, 1.0 / 60.0):
+        follower = _state(float(t), v_f * t + [0.0, 299.0, 0.0], velocity=v_f)
+        leader = _state(float(t), v_l * t + [12.0, 300.0, 0.0], velocity=v_l)
+        rel = nav.update(leader, follower)
+    assert rel.valid
+    assert np.linalg.norm(rel.position_m - (leader.position_m - follower.position_m)) < 0.05
+    assert np.linalg.norm(rel.velocity_m_s - v_l) < 0.5
+    nav.close(4.0)
+    assert nav.losses_s == [] and nav.fixes == nav.frames and nav.visible_min == 5
