@@ -101,7 +101,6 @@ class LandingController:
         gn = profile.gain
         self.g = {k: gn(k) for k in profile.gains}
         ap = profile.approach
-        self.tan_gp = math.tan(ap.glide_path_rad)
         self.modes = ModeMachine()
         self.cmd = Commands()
         self.dev = Deviations()
@@ -112,7 +111,7 @@ class LandingController:
         self.speed_pi = PI(gn("k_speed"), gn("ki_speed"), 1.0, trim.throttle)
         self.roll_pi = PI(gn("k_roll"), gn("ki_roll"), 0.3, trim.aileron_inner)
         self.throttle_limiter = RateLimiter(gn("throttle_rate_per_s"), trim.throttle)
-        self.gp_intercept_x_m = ap.aim_point_x_m  # refined at glide-path capture
+        self.glide_slope = ap.glide_slope  # origin refined at glide-path capture
         self.flare_tau_s = 1.0
         self.loc_integral = 0.0
         self.flare_entry_pitch_rad = 0.0
@@ -134,7 +133,7 @@ class LandingController:
         x, y, z = nav.position_m
         wheel_h = nav.height_agl_m - ap.gear_height_m
         self.dev.wheel_height_m = wheel_h
-        self.dev.dy_m = (y - ap.gear_height_m) - (self.gp_intercept_x_m - x) * self.tan_gp
+        self.dev.dy_m = self.glide_slope.deviation_m(x, y - ap.gear_height_m)
         self.dev.dz_m = z
 
     def _plan_flare(self, ground_speed_m_s: float) -> None:
@@ -144,7 +143,7 @@ class LandingController:
         h_f; it reaches h = 0 after t = τ ln((h_f + s_td τ)/(s_td τ)), covering V_gs t.
         """
         ap = self.profile.approach
-        sink_gp = ground_speed_m_s * self.tan_gp
+        sink_gp = self.glide_slope.sink_rate_m_s(ground_speed_m_s)
         s_td = ap.touchdown_sink_m_s
         tau = ap.flare_height_m / max(sink_gp - s_td, 0.2)
         # The law's tail is asymptotic and gusts cut it short: the flown flare lasts a
@@ -154,8 +153,8 @@ class LandingController:
         )
         bleed = self.g.get("flare_speed_ratio", 0.9)  # the flare sheds speed at idle
         self.flare_tau_s = tau
-        self.gp_intercept_x_m = (
-            ap.aim_point_x_m - ground_speed_m_s * bleed * t_flare + ap.flare_height_m / self.tan_gp
+        self.glide_slope = self.glide_slope.through(
+            ap.aim_point_x_m - ground_speed_m_s * bleed * t_flare, ap.flare_height_m
         )
 
     # -- discrete channel -------------------------------------------------------------------

@@ -166,7 +166,7 @@ class FlightModel:
         if start.height_m is not None:
             height = start.height_m
         else:
-            height = (start.distance_m + ap.aim_point_x_m) * math.tan(ap.glide_path_rad)
+            height = ap.glide_slope.height_at_m(-start.distance_m)
             height += start.height_offset_m
         if height < 5.0 * ap.gear_height_m + 5.0:
             raise ValueError(f"start height {height:.1f} m above the runway is too low to trim")
@@ -194,12 +194,12 @@ class FlightModel:
         f["ic/vw-dir-deg"] = math.degrees(math.atan2(wind_ned[1], wind_ned[0]))  # toward
         crab = math.asin(max(-0.9, min(0.9, -wind_rw[2] / airspeed)))
         heading = self.runway.heading_rad + crab + start.heading_error_rad
-        tan_gp = math.tan(ap.glide_path_rad)
+        glide = ap.glide_slope
         air_h = airspeed
         for _ in range(3):  # horizontal airspeed so that the total airspeed is as asked
             g_n = air_h * math.cos(heading) + wind_ned[0]
             g_e = air_h * math.sin(heading) + wind_ned[1]
-            sink = math.hypot(g_n, g_e) * tan_gp
+            sink = glide.sink_rate_m_s(math.hypot(g_n, g_e))
             air_h = math.sqrt(max(airspeed**2 - sink**2, 1.0))
         f["ic/psi-true-deg"] = math.degrees(heading)
         f["ic/vn-fps"] = g_n / FT

@@ -17,6 +17,7 @@ from typing import Any
 
 from autoland.data import data_dir, resolve_preset
 from autoland.frames import CameraMount
+from autoland.glide_slope import GlideSlope
 
 
 class ProfileError(ValueError):
@@ -129,6 +130,11 @@ class ApproachFigures:
     decision_height_m: float
     stall_speed_m_s: float
     max_alpha_rad: float
+
+    @property
+    def glide_slope(self) -> GlideSlope:
+        """The glide path: angle ``glide_path_rad``, down to height 0 at the aim point."""
+        return GlideSlope(self.glide_path_rad, self.aim_point_x_m)
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ of a moving body (a refuelling drogue, a formation leader) for tags on it -- the
 Deviations. The controller measures ΔY and ΔZ from a reference path at the *estimated*
 along-track position, so an along-track error δX leaks into them through the path's slope:
 the error of the estimated ΔY is δY − (dY_ref/dX) δX (for the glide path dY_ref/dX = −tan γ:
-δY + tan γ δX, the controller's ``dy = (y − gear) − (x_int − x) tan γ``), that of ΔZ is
+δY + tan γ δX, as the controller's ΔY is ``GlideSlope.deviation_m``), that of ΔZ is
 δZ − (dZ_ref/dX) δX. Each path carries the reference slopes at its poses.
 
 The runway approach (:func:`glide_path`) follows the airframe profile: a straight glide path
@@ -32,6 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from autoland import frames
+from autoland.glide_slope import GlideSlope
 from autoland.layout._toml import read_toml
 from autoland.pose import model
 
@@ -275,8 +276,15 @@ class GlideGeometry:
     @property
     def flare_tau_s(self) -> float:
         """Flare time constant τ = h_f / (V tan γ − s_td) [s]."""
-        return self.flare_height_m / max(self.speed_m_s * math.tan(self.glide_rad)
-                                         - self.touchdown_sink_m_s, 0.2)
+        sink = GlideSlope(self.glide_rad).sink_rate_m_s(self.speed_m_s)
+        return self.flare_height_m / max(sink - self.touchdown_sink_m_s, 0.2)
+
+    @cached_property
+    def glide_slope(self) -> GlideSlope:
+        """The straight part of the approach: the glide path through the flare start, wheel
+        height h_f at ``flare_length_m`` before the aim point (heights are wheel heights)."""
+        return GlideSlope(self.glide_rad, self.aim_x_m - self.flare_length_m,
+                          self.flare_height_m)
 
     @property
     def flare_length_m(self) -> float:
@@ -296,7 +304,7 @@ class GlideGeometry:
         lf, tau, s = self.flare_length_m, self.flare_tau_s, self.touchdown_sink_m_s
         flare = ((self.flare_height_m + s * tau) * np.exp(-(lf - d) / (self.speed_m_s * tau))
                  - s * tau)
-        straight = self.flare_height_m + (d - lf) * math.tan(self.glide_rad)
+        straight = self.glide_slope.height_m(d - lf)
         return np.where(d >= lf, straight, np.maximum(flare, 0.0))
 
     def pitch_rad(self, distance_m: ArrayLike) -> FloatArray:
@@ -403,8 +411,8 @@ def glide_path(
     y_nom = g.wheel_height_m(d)
     order = np.argsort(x)
     slope_y = np.empty_like(d)
-    slope_y[order] = np.gradient(y_nom[order], x[order]) if len(d) > 2 else -math.tan(g.glide_rad)
-    slope_y = np.where(d >= g.flare_length_m, -math.tan(g.glide_rad), slope_y)
+    slope_y[order] = np.gradient(y_nom[order], x[order]) if len(d) > 2 else -g.glide_slope.slope
+    slope_y = np.where(d >= g.flare_length_m, -g.glide_slope.slope, slope_y)
     rebuild = partial(_glide_rebuild, g, height_offset_rad, lateral_offset_rad, yaw_rad, name)
     return ApproachPath(
         name=name, body_position_m=np.column_stack([x, y, z]), body_ypr_rad=ypr,

@@ -26,6 +26,7 @@ from autoland import frames
 from autoland.constants import G0
 from autoland.flight.state import CONTACT_NAMES, State
 from autoland.frames import FloatArray
+from autoland.glide_slope import GlideSlope
 from autoland.nav.vision import body_fix_from_camera
 
 DEG = math.pi / 180.0
@@ -108,13 +109,13 @@ class SyntheticApproach:
         """
         t = float(t_s)
         v0 = self.ground_speed_m_s
-        tg = math.tan(self.glide_rad)
+        glide = GlideSlope(self.glide_rad)
         ph = self.phases_rad
         zl, zl_d, zl_dd = self._sin(self.lateral_m, self.lateral_period_s, ph[0], t)
         yv, yv_d, yv_dd = self._sin(self.vertical_m, self.vertical_period_s, ph[1], t)
         x = self.start_x_m + v0 * t
-        pos = np.array([x, -tg * x + yv, zl])
-        vel = np.array([v0, -tg * v0 + yv_d, zl_d])
+        pos = np.array([x, glide.height_at_m(x) + yv, zl])
+        vel = np.array([v0, -glide.sink_rate_m_s(v0) + yv_d, zl_d])
         acc = np.array([0.0, yv_dd, zl_dd])
         ps, ps_d, _ = self._sin(self.yaw_rad, self.yaw_period_s, ph[2], t)
         th, th_d, _ = self._sin(self.pitch_rad, self.pitch_period_s, ph[3], t)

@@ -9,12 +9,14 @@ camera mount (its profile's ``[camera_mount]``; :func:`default_mount` is the def
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 
 from autoland.frames import CameraMount, CameraPose, camera_pose_from_body
+from autoland.glide_slope import GlideSlope
 
 #: The airframe whose camera mount the sensor studies use when they are not given one.
 DEFAULT_AIRCRAFT = "autoland-uav"
@@ -56,6 +58,12 @@ class GlidePath:
         if not 0.0 < self.glide_deg < 45.0:
             raise ValueError("glide_deg must be in (0, 45)")
 
+    @cached_property
+    def glide_slope(self) -> GlideSlope:
+        """The glide path the body reference point flies, down to the touchdown height at the
+        aim point."""
+        return GlideSlope(math.radians(self.glide_deg), self.aim_x_m, self.touchdown_height_m)
+
     def height_m(self, distance_m: float) -> float:
         """Glide-path height at a distance before the aim point (touchdown height past it) [m].
 
@@ -64,7 +72,7 @@ class GlidePath:
         distance_m : float
             Horizontal distance before the aim point [m].
         """
-        return self.touchdown_height_m + max(distance_m, 0.0) * np.tan(np.radians(self.glide_deg))
+        return self.glide_slope.height_m(max(distance_m, 0.0))
 
     def body_position(self, distance_m: float, height_m: float | None = None,
                       lateral_m: float = 0.0) -> np.ndarray:

@@ -236,7 +236,7 @@ def cli(
     turb = _check_turbulence(turbulence, sigma, length)
     ap = profile.approach
     min_height = 5.0 * ap.gear_height_m + 5.0
-    height = (start_distance + ap.aim_point_x_m) * math.tan(ap.glide_path_rad) + height_offset
+    height = ap.glide_slope.height_at_m(-start_distance) + height_offset
     if height < min_height:
         raise click.BadParameter(
             f"start {start_distance:.0f} m out puts the aircraft {height:.1f} m up; expected at "

@@ -23,6 +23,7 @@ ambiguous rather than guessed.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from itertools import combinations, permutations
 
@@ -32,6 +33,7 @@ from scipy.optimize import linear_sum_assignment
 from scipy.spatial import cKDTree
 
 from autoland.constellation import Constellation
+from autoland.glide_slope import GlideSlope
 from autoland.sensor.radiometry import Emitter
 from autoland.vision import _kernels as kern
 
@@ -77,6 +79,12 @@ class ApproachCorridor:
     lateral_margin_m: float = 30.0
     max_roll_deg: float = 35.0
     near_margin_m: float = 120.0
+
+    @property
+    def nominal_glide_slope(self) -> GlideSlope:
+        """The nominal glide path of the camera: ``nominal_glide_deg``, down to
+        ``min_height_m`` at the aim point."""
+        return GlideSlope(math.radians(self.nominal_glide_deg), self.aim_x_m, self.min_height_m)
 
 
 def _norm(x: FloatArray) -> FloatArray:
@@ -492,7 +500,7 @@ class ConstellationMatcher:
         the corridor's half-widths at that distance [-]."""
         c = self.corridor
         before = np.maximum(c.aim_x_m - cams[:, 0], 0.0)
-        nominal = c.min_height_m + np.tan(np.radians(c.nominal_glide_deg)) * before
+        nominal = c.nominal_glide_slope.height_m(before)
         h_half = np.tan(np.radians(c.max_glide_deg)) * before + c.height_margin_m
         z_half = np.tan(np.radians(c.max_lateral_deg)) * before + c.lateral_margin_m
         return ((cams[:, 1] - nominal) / h_half) ** 2 + (cams[:, 2] / z_half) ** 2
