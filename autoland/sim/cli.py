@@ -249,14 +249,7 @@ def cli(
     )
     video_fps = _check_video(video_path, video_fps, out_dir)
     check_writable(Path(out_dir), "--out")
-    nav_options = {}
-    if gps_fault != "none":
-        if navigator not in ("gps-ins", "vision-gps-ins"):
-            raise click.UsageError(
-                f"--gps-fault {gps_fault} needs a GPS navigator (--nav gps-ins or vision-gps-ins)"
-            )
-        start = {"height_m": fault_height} if fault_height is not None else {"time_s": 0.0}
-        nav_options["faults"] = {"gps_fault": gps_fault, "start": start, "rate_m_s": spoof_rate}
+    nav_options = _nav_options(navigator, gps_fault, fault_height, spoof_rate)
     scenario = Scenario(
         aircraft=aircraft,
         runway=Runway(heading_deg=runway_heading),
@@ -283,6 +276,29 @@ def cli(
     if not quiet and sys.stderr.isatty():
         click.echo("", err=True)
     paths = result.write(out_dir, plot=not no_plot)
+    _echo_result(result, paths)
+    if video_path is not None:
+        render_video_cli(result, scenario, video_path, video_fps, quiet=quiet)
+    if not result.success:
+        sys.exit(1)
+
+
+def _nav_options(navigator, gps_fault, fault_height, spoof_rate):
+    """The navigator options for --gps-fault/--fault-height/--spoof-rate (empty without a
+    fault); a fault on a navigator without GPS is a usage error."""
+    if gps_fault == "none":
+        return {}
+    if navigator not in ("gps-ins", "vision-gps-ins"):
+        raise click.UsageError(
+            f"--gps-fault {gps_fault} needs a GPS navigator (--nav gps-ins or vision-gps-ins)"
+        )
+    start = {"height_m": fault_height} if fault_height is not None else {"time_s": 0.0}
+    return {"faults": {"gps_fault": gps_fault, "start": start, "rate_m_s": spoof_rate}}
+
+
+def _echo_result(result, paths):
+    """Print the run's outcome on stdout: status, touchdown and its verdict, the gate, the stop
+    and the files written (``paths``: name -> path)."""
     s, verdict = result.summary, result.verdict
     status = "LANDED" if result.success else f"FAILED: {result.reason}"
     click.echo(f"{s['aircraft']}: {status}")
@@ -312,10 +328,6 @@ def cli(
         f"  {s['sim_time_s']:.1f} s simulated in {s['wall_time_s']:.2f} s; "
         f"wrote {', '.join(str(p) for p in paths.values())}"
     )
-    if video_path is not None:
-        render_video_cli(result, scenario, video_path, video_fps, quiet=quiet)
-    if not result.success:
-        sys.exit(1)
 
 
 def _check_video(path, fps, out_dir):
