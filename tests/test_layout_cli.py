@@ -62,16 +62,21 @@ def test_optimize_tiny_budget_writes_a_constellation(tmp_path):
     from autoland.constellation import load_constellation
 
     assert len(load_constellation(out)) == 3
-    # The header records whether the acquisition check was on (default) ...
+    # The header records whether the acquisition check was on (default) and whether the
+    # initial layout was put into the population (not by default) ...
     assert "acquisition check on" in out.read_text()
-    # ... and --no-acquisition-check turns it off.
+    assert "initial layout in the first population" not in out.read_text()
+    # ... and --no-acquisition-check turns the check off, --seed-initial the seeding on.
     res = CliRunner().invoke(cli, [
         "layout", "optimize", "--beacons", "3", "--area",
         str(ROOT / "layout-areas" / "uav-strip.toml"), "--visibility", "2000",
         "--initial", "paper-3", "--points", "6", "--corridor", "none", "--maxiter", "1",
-        "--popsize", "1", "--polish", "0", "--no-acquisition-check", "--out", str(out)])
+        "--popsize", "1", "--polish", "0", "--no-acquisition-check", "--seed-initial",
+        "--out", str(out)])
     assert res.exit_code == 0, res.output
     assert "acquisition check off" in out.read_text()
+    assert "initial layout in the first population" in out.read_text()
+    assert "initial layout paper-3: objective" in res.output and "seeds the search" in res.output
 
 
 @pytest.mark.parametrize("args, where", [

@@ -245,7 +245,8 @@ def compare_cmd(constellations, camera, visibility_m, illumination, power, aircr
 @click.option("--out", "out_file", type=click.Path(dir_okay=False, path_type=Path),
               required=True, help="Constellation TOML to write (e.g. beacons/NAME.toml).")
 @click.option("--initial", default=None,
-              help="Reference layout (preset or file): reported, and seeds the search.")
+              help="Reference layout (preset or file): reported, and returned if the search "
+                   "finds nothing better.")
 @click.option("--camera", default="swir-640", show_default=True)
 @click.option("--illumination", type=click.Choice(["day", "dusk", "night"]), default="day",
               show_default=True)
@@ -268,11 +269,14 @@ def compare_cmd(constellations, camera, visibility_m, illumination, power, aircr
 @click.option("--no-acquisition-check", "no_acquisition_check", is_flag=True, default=False,
               help="Do not require the solver to acquire from its zero approximation at every "
                    "pose (as layouts were searched before the check existed).")
+@click.option("--seed-initial", "seed_initial", is_flag=True, default=False,
+              help="Put the --initial layout into the first population, so that the search "
+                   "starts from it.")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False, path_type=Path),
               default=None, help="Also write a comparison with the initial layout here.")
 def optimize_cmd(n_beacons, area_file, visibility_m, out_file, initial, camera, illumination,
                  aircraft, start_m, points, corridor, maxiter, popsize, polish_evals, seed,
-                 name, no_acquisition_check, report_dir):
+                 name, no_acquisition_check, seed_initial, report_dir):
     """Search positions in the allowed areas, mast heights and power shares that minimise the
     worst-case ΔY/ΔZ bound along the approach at the design visibility; write the layout."""
     from autoland.layout.area import AreaError, load_areas
@@ -305,7 +309,8 @@ def optimize_cmd(n_beacons, area_file, visibility_m, out_file, initial, camera, 
                    f"{visibility_m:g} m visibility ({illumination})")
     result = optimize(
         n_beacons, areas, atmosphere=atm, camera=cam, mount=profile.mount, approach=family,
-        noise=noise, budget=SearchBudget(maxiter, popsize, polish_evals, seed), initial=init,
+        noise=noise, initial=init,
+        budget=SearchBudget(maxiter, popsize, polish_evals, seed, seed_initial=seed_initial),
         name=layout_name, description=description,
         progress=lambda step: click.echo(search_progress_line(step), err=True),
         acquisition_check=not no_acquisition_check,

@@ -586,8 +586,9 @@ def optimize(
         "quantities": obj.quantities, "paths": len(fam), "atmosphere": atm.describe(),
         "acquisition check": "on" if acquisition_check else "off",
         "search": (f"differential evolution {bud.maxiter} generations x popsize "
-                   f"{bud.popsize} ({bud.strategy}), seed {bud.seed}, Nelder-Mead polish "
-                   f"{bud.polish_evaluations} evaluations"),
+                   f"{bud.popsize} ({bud.strategy}), seed {bud.seed}"
+                   f"{', initial layout in the first population' if bud.seed_initial else ''}, "
+                   f"Nelder-Mead polish {bud.polish_evaluations} evaluations"),
     }
     return OptimizationResult(best, best_f, ev, initial, init_obj, init_ev, history,
                               count[0], settings)
