@@ -115,8 +115,7 @@ def _measured_against_header(path, family, design_v):
     layout is then due for re-optimising (command in its header). Returns (measured factor,
     the layout's evaluation).
     """
-    m = re.search(r"Initial layout paper-3: ([0-9.]+) m; this layout: ([0-9.]+) m",
-                  path.read_text())
+    m = re.search(r"paper-3: ([0-9.]+) m; this layout: ([0-9.]+) m", path.read_text())
     obj = Objective()
     ev_opt = evaluate(load_constellation(path), approach=family, atmosphere=design_v)
     ev_paper = evaluate("paper-3", approach=family, atmosphere=design_v)
@@ -126,17 +125,8 @@ def _measured_against_header(path, family, design_v):
     return obj(ev_paper) / obj(ev_opt), ev_opt
 
 
-# The shipped optimised layouts were searched while the beacon visibility and power law used a
-# -4 deg camera mount of their own; with the mount the airframe carries (0 deg, its profile)
-# optimised-3's 9 m mast beacon leaves the view 32-45 m before touchdown on one design path.
-DUE_FOR_REOPTIMISING = pytest.mark.xfail(strict=True, reason=(
-    "shipped optimised layouts designed for a -4 deg camera mount; with the profile's 0 deg "
-    "mount the objective is 1012 m ('blind'): re-optimise with the commands in their headers"))
-
-
 @pytest.mark.skipif(not (ROOT / "beacons" / "optimised-3.toml").is_file(),
                     reason="optimised layout not generated")
-@DUE_FOR_REOPTIMISING
 def test_shipped_optimised_layout_beats_paper_3_by_the_documented_factor():
     """beacons/optimised-3.toml against paper-3 on the design family at the design visibility:
     the improvement stated in its header (measured when it was written) holds."""
@@ -144,7 +134,7 @@ def test_shipped_optimised_layout_beats_paper_3_by_the_documented_factor():
     design_v = float(re.search(r"V=([0-9.]+) m", path.read_text()).group(1))
     factor, ev_opt = _measured_against_header(path, design_family(), design_v)
     # Its purpose, independent of the header: a clearly lower worst-case bound than paper-3
-    # (floor 1.5x; docs/layout.md reports 1.8x).
+    # (floor 1.5x; docs/layout.md reports 1.95x).
     assert factor > 1.5
     assert not any(ev_opt.flags().values())
     # The layout stays usable: on the full 48-pose family too, and it is better at every gate
@@ -174,15 +164,16 @@ def _three(tmp_path, name, positions_m, powers_w):
     return load_constellation(path)
 
 
-@DUE_FOR_REOPTIMISING
 def test_acquisition_check_refuses_a_layout_whose_pairs_are_all_oblique(tmp_path):
-    """A layout the gust-corridor search returns without the acquisition check: a near pair
-    18 m apart along the runway and a far beacon on the centreline. Its bound is half
+    """A near pair 18 m apart along the runway and a far beacon on the centreline: the layout
+    a gust-corridor search without the acquisition check returned (designed for a -4° camera
+    mount; here its pair stands 10 m further down the runway, so that the crabbed members of
+    the family keep it in view with the airframe's 0° mount). Its bound is under half
     paper-3's, but the zero approximation's equal-range assumption is 14 % off for the oblique
-    pair, one Newton step does not converge and the residual test refuses every fix -- in the
-    closed loop 40 of 40 runs never acquired. Noise-free and deterministic, so the fractions
-    are exact: all poses fail for it, none for paper-3 or optimised-3; moving the pair abeam
-    (same X) makes it acquire everywhere."""
+    pair, one Newton step does not converge and the residual test refuses every fix (40 of 40
+    closed-loop runs with the searched layout never acquired). Noise-free and deterministic, so
+    the fractions are exact: all poses fail for it, none for paper-3 or optimised-3; moving the
+    near left beacon abeam the right one (same X) makes it acquire everywhere."""
     from autoland.sensor.camera import camera_preset
 
     cam = camera_preset("swir-640")
@@ -190,10 +181,10 @@ def test_acquisition_check_refuses_a_layout_whose_pairs_are_all_oblique(tmp_path
     powers = (0.967, 1.256, 3.778)
     far = (673.342, 1.719, 8.121)
     layouts = {
-        "oblique": _three(tmp_path, "oblique", [(184.169, 6.468, -17.013),
-                                                (202.393, 3.905, 18.817), far], powers),
-        "abeam": _three(tmp_path, "abeam", [(193.0, 6.468, -17.013), (193.0, 3.905, 18.817),
-                                            far], powers),
+        "oblique": _three(tmp_path, "oblique", [(194.169, 6.468, -17.013),
+                                                (212.393, 3.905, 18.817), far], powers),
+        "abeam": _three(tmp_path, "abeam", [(212.393, 6.468, -17.013),
+                                            (212.393, 3.905, 18.817), far], powers),
         "paper-3": load_constellation("paper-3"),
         "optimised-3": load_constellation("optimised-3"),
     }
@@ -206,13 +197,12 @@ def test_acquisition_check_refuses_a_layout_whose_pairs_are_all_oblique(tmp_path
 
 
 @pytest.mark.skipif(not GUST.is_file(), reason="gust-corridor layout not generated")
-@DUE_FOR_REOPTIMISING
 def test_gust_corridor_layout_beats_paper_3_on_its_design_family():
     """beacons/optimised-3-gust.toml was designed at a lower visibility, from a shorter start
     and with pitch/roll excursions in the corridor; its header says which. On that design
     family the improvement over paper-3 stated in the header holds, it sees three beacons
-    everywhere, and optimised-3 (designed at 2 km without the excursions) does not -- the reason
-    it was re-designed."""
+    everywhere, and its bound there is lower than that of optimised-3 (designed at 2 km without
+    the excursions, 7 % higher: deterministic, so any margin is exact)."""
     from autoland.sensor.camera import camera_preset
 
     header = GUST.read_text()
@@ -224,7 +214,7 @@ def test_gust_corridor_layout_beats_paper_3_on_its_design_family():
     family = design_family(start_m=start, corridor=corridor)
     factor, ev_gust = _measured_against_header(GUST, family, design_v)
     # Its purpose, independent of the header: a lower worst-case bound than paper-3 on its
-    # design family (floor 1.2x; docs/layout.md reports 2.42x).
+    # design family (floor 1.2x; docs/layout.md reports 2.09x).
     assert factor > 1.2
     assert not any(ev_gust.flags().values())
     assert acquisition_failures(ev_gust, camera_preset("swir-640")) == 0.0
@@ -234,4 +224,4 @@ def test_gust_corridor_layout_beats_paper_3_on_its_design_family():
                         atmosphere=design_v).flags()["blind"]
     other = evaluate(load_constellation(ROOT / "beacons" / "optimised-3.toml"),
                      approach=family, atmosphere=design_v)
-    assert other.flags()["blind"]
+    assert Objective()(ev_gust) < Objective()(other)

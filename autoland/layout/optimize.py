@@ -479,8 +479,7 @@ def optimize(
     acquisition_check : bool
         Also require the solver to acquire from its zero approximation, noise-free, at every
         pose of the design family with three or more beacons in view
-        (:func:`acquisition_failures`); a layout failing anywhere is infeasible. On by default
-        (``beacons/optimised-3.toml`` was searched with it off and passes it).
+        (:func:`acquisition_failures`); a layout failing anywhere is infeasible. On by default.
     camera : Camera or str
         The camera, or a preset name (``swir-640``).
     mount : frames.CameraMount, optional
