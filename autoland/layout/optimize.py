@@ -479,8 +479,7 @@ def optimize(
     acquisition_check : bool
         Also require the solver to acquire from its zero approximation, noise-free, at every
         pose of the design family with three or more beacons in view
-        (:func:`acquisition_failures`); a layout failing anywhere is infeasible. On by default
-        (``beacons/optimised-3.toml`` was searched with it off and passes it).
+        (:func:`acquisition_failures`); a layout failing anywhere is infeasible. On by default.
     camera : Camera or str
         The camera, or a preset name (``swir-640``).
     mount : frames.CameraMount, optional
@@ -586,8 +585,9 @@ def optimize(
         "quantities": obj.quantities, "paths": len(fam), "atmosphere": atm.describe(),
         "acquisition check": "on" if acquisition_check else "off",
         "search": (f"differential evolution {bud.maxiter} generations x popsize "
-                   f"{bud.popsize} ({bud.strategy}), seed {bud.seed}, Nelder-Mead polish "
-                   f"{bud.polish_evaluations} evaluations"),
+                   f"{bud.popsize} ({bud.strategy}), seed {bud.seed}"
+                   f"{', initial layout in the first population' if bud.seed_initial else ''}, "
+                   f"Nelder-Mead polish {bud.polish_evaluations} evaluations"),
     }
     return OptimizationResult(best, best_f, ev, initial, init_obj, init_ev, history,
                               count[0], settings)
