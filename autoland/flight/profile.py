@@ -497,21 +497,7 @@ def load_profile(name_or_path: str | Path) -> AirframeProfile:
         pitch_rad=math.radians(float(cm.get("pitch_deg", 0.0))),
         roll_rad=math.radians(float(cm.get("roll_deg", 0.0))),
     )
-    gains_raw = raw.get("gains", {})
-    gains = {}
-    for key in gains_raw:
-        value = _get(gains_raw, key, path, "gains")
-        # Angles are written in degrees in the file and used in radians.
-        for deg, rad in (
-            ("_deg_per_m_s", "_rad_per_m_s"),
-            ("_deg_per_m", "_rad_per_m"),
-            ("_deg_s", "_rad_s"),
-            ("_deg", "_rad"),
-        ):
-            if key.endswith(deg):
-                key, value = key[: -len(deg)] + rad, math.radians(value)
-                break
-        gains[key] = value
+    gains = _float_table(raw.get("gains", {}), path, "gains")
     takeoff = _float_table(raw.get("takeoff", {}), path, "takeoff")
     missing = [k for k in REQUIRED_GAINS if k not in gains]
     if signs.airbrakes:
@@ -537,8 +523,8 @@ def load_profile(name_or_path: str | Path) -> AirframeProfile:
 
 
 def _float_table(table: dict[str, Any], path: Path, where: str) -> dict[str, float]:
-    """A table of numbers keyed with their units; ``_deg`` keys become ``_rad`` in radians
-    (the conversion ``[gains]`` gets, for the tables that came after it)."""
+    """A table of numbers keyed with their units (``[gains]``, ``[takeoff]``); ``_deg`` keys
+    become ``_rad`` in radians."""
     out = {}
     for key in table:
         value = _get(table, key, path, where)
