@@ -27,7 +27,7 @@ class GlideSlope:
     Parameters
     ----------
     angle_rad : float
-        Glide-path angle γ below the horizon [rad], in (0, π/4).
+        Glide-path angle γ below the horizon [rad], in [0, π/4) (0: level).
     origin_x_m : float
         Runway X at which the path reaches ``origin_height_m`` [m].
     origin_height_m : float
@@ -40,8 +40,9 @@ class GlideSlope:
     slope: float = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        if not 0.0 < self.angle_rad < 0.25 * math.pi:
-            raise ValueError(f"glide-path angle {self.angle_rad} rad: expected in (0, pi/4)")
+        # 0 is a level path: the formation trims its aircraft on one (profiles refuse it).
+        if not 0.0 <= self.angle_rad < 0.25 * math.pi:
+            raise ValueError(f"glide-path angle {self.angle_rad} rad: expected in [0, pi/4)")
         # tan γ, computed once: every height and sink rate below is a multiple of it.
         object.__setattr__(self, "slope", math.tan(self.angle_rad))
 
@@ -86,6 +87,8 @@ class GlideSlope:
         height_m : float
             Height on the path [m].
         """
+        if self.slope == 0.0:
+            raise ValueError("a level path has no distance at which it reaches a height")
         return (height_m - self.origin_height_m) / self.slope
 
     def sink_rate_m_s(self, ground_speed_m_s: ArrayLike) -> float | NDArray:

@@ -34,9 +34,15 @@ def test_line_height_slope_and_sink_rate_by_hand():
     assert moved.height_at_m(-200.0) == pytest.approx(30.0, abs=1e-9)
     assert (moved.angle_rad, moved.origin_height_m) == (g.angle_rad, 1.5)
     assert moved.origin_x_m == pytest.approx(-200.0 + 28.5 / TAN_3, rel=1e-6)
-    for bad in (0.0, -0.05, math.radians(45.0)):
+    for bad in (-0.05, math.radians(45.0)):
         with pytest.raises(ValueError, match="glide-path angle"):
             GlideSlope(bad)
+    # A level path (the formation's trim) holds its height and sinks at nothing; it reaches
+    # no other height at any distance.
+    level = GlideSlope(0.0, 0.0, 120.0)
+    assert level.height_at_m(-5000.0) == 120.0 and level.sink_rate_m_s(26.0) == 0.0
+    with pytest.raises(ValueError, match="level path"):
+        level.distance_m(100.0)
 
 
 def test_profile_glide_path_reaches_zero_at_the_aim_point():
